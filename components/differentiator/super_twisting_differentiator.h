@@ -1,0 +1,36 @@
+#pragma once
+/// Super-twisting differentiator, one per joint (spec "STD", paper eq. 9–11), explicit Euler at Ts:
+///   e = y − x̂_p,  x̂_p ← x̂_p + Ts·(x̂_v + λ·|e|^½·sign(e)),  x̂_v ← x̂_v + Ts·ρ·sign(e)
+/// with (x̂_p, x̂_v) = (x̂1, x̂2) for the hip and (x̂3, x̂4) for the knee.
+
+#include "model/model.h"
+
+namespace exo {
+
+struct SuperTwistingDifferentiatorGains {
+  Vec2 lambda{40.0, 40.0};  ///< (λ1, λ2), rad^½/s
+  Vec2 rho{300.0, 300.0};   ///< (ρ1, ρ2), rad/s²
+  Vec4 initial_state{0.2, 0.5, 0.5, 0.5};  ///< (x̂1, x̂2, x̂3, x̂4) at t = 0
+};
+
+class SuperTwistingDifferentiator {
+ public:
+  struct State {
+    Vec4 x_hat{Vec4::Zero()};  ///< (x̂1, x̂2, x̂3, x̂4)
+  };
+
+  /// Throws std::invalid_argument naming the gain if one is not finite and > 0, or Ts <= 0.
+  SuperTwistingDifferentiator(const SuperTwistingDifferentiatorGains& gains, double sample_period_s);
+
+  [[nodiscard]] State initial_state() const noexcept;
+  /// One Euler step driven by the angles y = (y1, y3) measured at the state's time.
+  void step(const Vec2& measured_angles_rad, State& state) const noexcept;
+
+  [[nodiscard]] const SuperTwistingDifferentiatorGains& gains() const noexcept { return gains_; }
+
+ private:
+  SuperTwistingDifferentiatorGains gains_;
+  double ts_;
+};
+
+}  // namespace exo

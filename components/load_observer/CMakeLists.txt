@@ -1,0 +1,2 @@
+exo_component(load_observer SOURCES adaptive_super_twisting_observer.cpp cascade_observer.cpp
+  PUBLIC_DEPS exo::model exo::differentiator)

@@ -1,0 +1,41 @@
+#pragma once
+/// The paper's cascade: STD -> ASTSMO (spec "STD", "ASTSMO").
+///
+/// Step order (docs/design.md, "Step order"): `step(in_k)` first advances both stages by one
+/// explicit-Euler step with the *previous* sample's inputs (y_{k−1}, u_{k−1} = in_k.applied_torque),
+/// then remembers y_k. The estimate it returns is therefore the Euler state at t_k, computed from
+/// data up to t_{k−1}, exactly as the continuous-time observer's state at t_k depends only on the
+/// past. At k = 0 it returns the initial conditions.
+
+#include "differentiator/super_twisting_differentiator.h"
+#include "load_observer/adaptive_super_twisting_observer.h"
+#include "model/signals.h"
+
+namespace exo {
+
+struct CascadeObserverConfig {
+  SuperTwistingDifferentiatorGains differentiator;
+  AdaptiveSuperTwistingObserverGains load_observer;
+};
+
+class CascadeObserver {
+ public:
+  struct State {
+    SuperTwistingDifferentiator::State differentiator;
+    AdaptiveSuperTwistingObserver::State load_observer;
+    Vec2 previous_angles_rad{Vec2::Zero()};
+    bool has_previous = false;
+  };
+
+  CascadeObserver(const ModelParameters& nominal, const CascadeObserverConfig& config, double sample_period_s);
+
+  [[nodiscard]] State initial_state() const noexcept;
+  /// Processes sample k and returns the estimate at t_k.
+  StateEstimate step(const ObserverInput& input, State& state) const noexcept;
+
+ private:
+  SuperTwistingDifferentiator differentiator_;
+  AdaptiveSuperTwistingObserver load_observer_;
+};
+
+}  // namespace exo

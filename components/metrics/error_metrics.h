@@ -1,0 +1,54 @@
+#pragma once
+/// RMS and max |·| of named error channels over sample-index windows (tracking, velocity- and
+/// disturbance-estimation errors). Windows are half-open in time, [start_s, end_s), converted once
+/// to sample indices so that membership never depends on floating-point time. Allocation happens in
+/// the constructor only; `add()` is allocation-free.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace exo {
+
+struct TimeWindow {
+  std::string name;
+  double start_s = 0.0;
+  double end_s = 0.0;
+};
+
+struct ErrorStatistics {
+  double rms = 0.0;
+  double max_abs = 0.0;
+  std::size_t count = 0;           ///< finite samples counted
+  std::size_t non_finite = 0;      ///< NaN/inf samples seen (excluded from rms/max)
+};
+
+class WindowedErrorMetrics {
+ public:
+  /// Throws std::invalid_argument for an empty channel list, a window with end <= start, or Fs <= 0.
+  WindowedErrorMetrics(std::vector<std::string> channel_names, std::vector<TimeWindow> windows, double sample_rate_hz);
+
+  /// Adds sample k's values, one per channel in constructor order (extra values are ignored).
+  void add(std::uint64_t k, std::span<const double> values) noexcept;
+
+  [[nodiscard]] ErrorStatistics statistics(std::size_t channel, std::size_t window) const noexcept;
+  [[nodiscard]] const std::vector<std::string>& channel_names() const noexcept { return channels_; }
+  [[nodiscard]] const std::vector<TimeWindow>& windows() const noexcept { return windows_; }
+
+ private:
+  struct Accumulator {
+    double sum_squares = 0.0;
+    double max_abs = 0.0;
+    std::size_t count = 0;
+    std::size_t non_finite = 0;
+  };
+  std::vector<std::string> channels_;
+  std::vector<TimeWindow> windows_;
+  std::vector<std::uint64_t> window_first_k_;
+  std::vector<std::uint64_t> window_end_k_;  ///< one past the last sample
+  std::vector<Accumulator> accumulators_;    ///< [window][channel]
+};
+
+}  // namespace exo

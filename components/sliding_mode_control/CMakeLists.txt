@@ -1,0 +1,1 @@
+exo_component(sliding_mode_control SOURCES sliding_mode_controller.cpp reference_trajectory.cpp PUBLIC_DEPS exo::model)

@@ -1,0 +1,46 @@
+#pragma once
+/// Sliding-mode tracking controller (spec "SMC", paper eq. 43–46). Stateless:
+///   x̃ = y − x_ref,  x̃' = (x̂2, x̂4) − ẋ_ref,  s = x̃' + β·x̃
+///   u = M·(ẍ_ref − β·x̃') + C·θ̇ + G − d̂ − K·sat(s/μ)
+/// with M, C, G from the nominal model at (y1, x̂2, y3, x̂4). An optional symmetric torque limit
+/// (infinite by default, as in the paper) clips the result; `saturated` says when it did.
+
+#include <limits>
+
+#include "model/signals.h"
+#include "sliding_mode_control/reference_trajectory.h"
+
+namespace exo {
+
+struct SlidingModeControllerGains {
+  Vec2 beta{10.0, 10.0};  ///< sliding-surface slopes, 1/s
+  Vec2 k{10.0, 10.0};     ///< switching gains, N·m
+  double mu = 0.01;       ///< boundary-layer width of sat(s/μ), rad/s
+  Vec2 torque_limit_Nm{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+};
+
+struct ControlOutput {
+  Vec2 torque_Nm{Vec2::Zero()};
+  Vec2 sliding_surface{Vec2::Zero()};  ///< s, rad/s
+  Reference reference;
+  bool saturated = false;
+};
+
+class SlidingModeController {
+ public:
+  /// Throws std::invalid_argument naming the gain if β, K, μ are not finite and > 0 (limit > 0).
+  SlidingModeController(const ModelParameters& nominal, const SlidingModeControllerGains& gains,
+                        const ReferenceConfig& reference);
+
+  /// The torque at t_k from the measured angles y_k and the observer's estimate for t_k.
+  [[nodiscard]] ControlOutput step(double t_s, const Vec2& measured_angles_rad, const StateEstimate& estimate) const noexcept;
+
+  [[nodiscard]] const ReferenceTrajectory& reference() const noexcept { return reference_; }
+
+ private:
+  ModelParameters nominal_;
+  SlidingModeControllerGains gains_;
+  ReferenceTrajectory reference_;
+};
+
+}  // namespace exo

@@ -1,0 +1,1 @@
+# unit tests of components/plant_simulation

@@ -1,0 +1,1 @@
+# unit tests of components/sliding_mode_control
