@@ -18,3 +18,5 @@ add_subdirectory(metrics)
 add_subdirectory(scenario)
 add_subdirectory(closed_loop)
 add_subdirectory(run_output)
+add_subdirectory(simulator)
+

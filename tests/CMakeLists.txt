@@ -22,3 +22,7 @@ endif()
 if(EXO_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+if(EXO_BUILD_TESTS)
+  add_subdirectory(integration)
+endif()

@@ -1,1 +1,53 @@
-// placeholder: implemented by its owner
+#include "differentiator/super_twisting_differentiator.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace exo {
+namespace {
+
+void require_positive(double value, const std::string& name) {
+  if (!std::isfinite(value) || value <= 0.0) {
+    throw std::invalid_argument("SuperTwistingDifferentiator: " + name + " must be finite and > 0");
+  }
+}
+
+// sign(0) = 0, so an exact measurement leaves the state untouched.
+double sign(double v) noexcept { return static_cast<double>((v > 0.0) - (v < 0.0)); }
+
+}  // namespace
+
+SuperTwistingDifferentiator::SuperTwistingDifferentiator(const SuperTwistingDifferentiatorGains& gains,
+                                                         double sample_period_s)
+    : gains_(gains), ts_(sample_period_s) {
+  require_positive(gains.lambda(0), "lambda(0) (lambda1)");
+  require_positive(gains.lambda(1), "lambda(1) (lambda2)");
+  require_positive(gains.rho(0), "rho(0) (rho1)");
+  require_positive(gains.rho(1), "rho(1) (rho2)");
+  require_positive(sample_period_s, "sample_period_s");
+  for (int i = 0; i < 4; ++i) {
+    if (!std::isfinite(gains.initial_state(i))) {
+      throw std::invalid_argument("SuperTwistingDifferentiator: initial_state(" + std::to_string(i) +
+                                  ") must be finite");
+    }
+  }
+}
+
+SuperTwistingDifferentiator::State SuperTwistingDifferentiator::initial_state() const noexcept {
+  return State{gains_.initial_state};
+}
+
+void SuperTwistingDifferentiator::step(const Vec2& measured_angles_rad, State& state) const noexcept {
+  // Spec "STD": per joint j, (x̂_p, x̂_v) = (x̂(2j), x̂(2j+1)); explicit Euler, both updates from the old state.
+  for (int joint = 0; joint < 2; ++joint) {
+    const int p = 2 * joint;
+    const double e = measured_angles_rad(joint) - state.x_hat(p);
+    const double s = sign(e);
+    const double velocity = state.x_hat(p + 1);
+    state.x_hat(p) += ts_ * (velocity + gains_.lambda(joint) * std::sqrt(std::abs(e)) * s);
+    state.x_hat(p + 1) += ts_ * gains_.rho(joint) * s;
+  }
+}
+
+}  // namespace exo

@@ -1,1 +1,36 @@
-// placeholder: implemented by its owner
+#include "load_observer/cascade_observer.h"
+
+namespace exo {
+
+CascadeObserver::CascadeObserver(const ModelParameters& nominal, const CascadeObserverConfig& config,
+                                 double sample_period_s)
+    : differentiator_(config.differentiator, sample_period_s),
+      load_observer_(nominal, config.load_observer, sample_period_s) {}
+
+CascadeObserver::State CascadeObserver::initial_state() const noexcept {
+  State state;
+  state.differentiator = differentiator_.initial_state();
+  state.load_observer = load_observer_.initial_state();
+  return state;
+}
+
+StateEstimate CascadeObserver::step(const ObserverInput& input, State& state) const noexcept {
+  if (state.has_previous) {
+    // Both stages advance t_{k−1} -> t_k on data at t_{k−1}: the ASTSMO must see the STD's
+    // velocities at t_{k−1}, so read them before the STD update.
+    const Vec2 velocity_previous(state.differentiator.x_hat(1), state.differentiator.x_hat(3));
+    differentiator_.step(state.previous_angles_rad, state.differentiator);
+    load_observer_.step(state.previous_angles_rad, velocity_previous, input.applied_torque_Nm, state.load_observer);
+  }
+  state.previous_angles_rad = input.measured_angles_rad;
+  state.has_previous = true;
+
+  StateEstimate estimate;
+  estimate.x_hat = state.differentiator.x_hat;
+  estimate.z_hat = state.load_observer.z;
+  estimate.zeta_hat = state.load_observer.zeta_hat;
+  estimate.d_hat = load_observer_.disturbance_estimate(state.load_observer, input.measured_angles_rad(1));
+  return estimate;
+}
+
+}  // namespace exo

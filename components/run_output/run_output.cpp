@@ -1,1 +1,167 @@
-// placeholder
+#include "run_output/run_output.h"
+
+#include <chrono>
+#include <ctime>
+#include <fstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "scenario/scenario_loader.h"
+
+namespace exo {
+
+std::vector<std::string> RunCsvWriter::columns(const Scenario& scenario) {
+  std::vector<std::string> c = {"k", "t_s", "x1_ref_rad", "x3_ref_rad", "x1_rad", "x2_rad_s", "x3_rad", "x4_rad_s",
+                                "y1_rad", "y3_rad", "d1_Nm", "d2_Nm", "m2_kg"};
+  if (scenario.observers.run_cascade) {
+    c.insert(c.end(), {"cascade_x1_rad", "cascade_x2_rad_s", "cascade_x3_rad", "cascade_x4_rad_s", "cascade_z2_rad_s",
+                       "cascade_z4_rad_s", "cascade_zeta1_rad_s2", "cascade_zeta2_rad_s2", "cascade_d1_Nm",
+                       "cascade_d2_Nm"});
+  }
+  if (scenario.observers.run_ekf) {
+    c.insert(c.end(), {"ekf_x1_rad", "ekf_x2_rad_s", "ekf_x3_rad", "ekf_x4_rad_s", "ekf_d1_Nm", "ekf_d2_Nm"});
+  }
+  c.insert(c.end(), {"u1_Nm", "u2_Nm", "s1_rad_s", "s2_rad_s", "torque_saturated"});
+  return c;
+}
+
+RunCsvWriter::RunCsvWriter(const std::filesystem::path& path, const Scenario& scenario)
+    : path_(path), cascade_(scenario.observers.run_cascade), ekf_(scenario.observers.run_ekf) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (file_ == nullptr) throw std::runtime_error(fmt::format("{}: cannot open for writing", path.string()));
+  std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
+  std::string header;
+  for (const auto& name : columns(scenario)) {
+    if (!header.empty()) header += ',';
+    header += name;
+  }
+  header += '\n';
+  std::fputs(header.c_str(), file_);
+  line_.reserve(1024);
+}
+
+RunCsvWriter::~RunCsvWriter() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+namespace {
+template <typename Vector>
+void append(std::string& line, const Vector& v) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) fmt::format_to(std::back_inserter(line), ",{}", v(i));
+}
+}  // namespace
+
+void RunCsvWriter::write(const SampleRecord& r) {
+  line_.clear();
+  auto out = std::back_inserter(line_);
+  fmt::format_to(out, "{},{}", r.k, r.t_s);
+  append(line_, r.control.reference.position_rad);
+  append(line_, r.plant.x);
+  append(line_, r.plant.measured_angles_rad);
+  append(line_, r.plant.disturbance_Nm);
+  fmt::format_to(out, ",{}", r.plant.m2_kg);
+  if (cascade_) {
+    const StateEstimate& e = r.observer.cascade;
+    append(line_, e.x_hat);
+    append(line_, e.z_hat);
+    append(line_, e.zeta_hat);
+    append(line_, e.d_hat);
+  }
+  if (ekf_) {
+    append(line_, r.observer.ekf.x_hat);
+    append(line_, r.observer.ekf.d_hat);
+  }
+  append(line_, r.control.torque_Nm);
+  append(line_, r.control.sliding_surface);
+  fmt::format_to(out, ",{}\n", r.control.saturated ? 1 : 0);
+  std::fwrite(line_.data(), 1, line_.size(), file_);
+  ++rows_;
+}
+
+void RunCsvWriter::flush() {
+  if (file_ != nullptr) std::fflush(file_);
+}
+
+void RunCsvWriter::close() {
+  if (file_ == nullptr) return;
+  const bool failed = std::ferror(file_) != 0;
+  const int rc = std::fclose(file_);
+  file_ = nullptr;
+  if (failed || rc != 0) throw std::runtime_error(fmt::format("{}: write failed", path_.string()));
+}
+
+nlohmann::json metrics_json(const RunMetrics& metrics) {
+  nlohmann::json j;
+  const WindowedErrorMetrics& e = metrics.errors();
+  for (std::size_t w = 0; w < e.windows().size(); ++w) {
+    nlohmann::json window;
+    window["start_s"] = e.windows()[w].start_s;
+    window["end_s"] = e.windows()[w].end_s;
+    for (std::size_t c = 0; c < e.channel_names().size(); ++c) {
+      const ErrorStatistics s = e.statistics(c, w);
+      window["channels"][e.channel_names()[c]] = {{"rms", s.rms}, {"max_abs", s.max_abs}, {"samples", s.count},
+                                                  {"non_finite", s.non_finite}};
+    }
+    j["windows"][e.windows()[w].name] = window;
+  }
+  for (std::size_t joint = 0; joint < 2; ++joint) {
+    const ChatteringMetrics c = metrics.chattering(joint);
+    j["chattering"][joint == 0 ? "u1" : "u2"] = {{"max_abs_Nm", c.max_abs_Nm},
+                                                 {"rms_hf_Nm", c.rms_hf_Nm},
+                                                 {"dominant_hf_hz", c.dominant_hf_hz},
+                                                 {"dominant_hf_amplitude_Nm", c.dominant_hf_magnitude_Nm},
+                                                 {"samples", c.samples}};
+  }
+  j["samples"] = metrics.samples();
+  j["non_finite_samples"] = metrics.non_finite_samples();
+  return j;
+}
+
+nlohmann::json scenario_json(const Scenario& s) {
+  nlohmann::json observers = nlohmann::json::array();
+  if (s.observers.run_cascade) observers.push_back("cascade");
+  if (s.observers.run_ekf) observers.push_back("ekf");
+  return {{"name", s.name},
+          {"file", s.source_path},
+          {"description", s.description},
+          {"duration_s", s.duration_s},
+          {"sample_rate_hz", s.sample_rate_hz},
+          {"plant_substeps", s.plant.substeps},
+          {"observers", observers},
+          {"feedback", to_string(s.observers.feedback)},
+          {"chattering_window_s", {s.metrics.chattering.start_s, s.metrics.chattering.end_s}},
+          {"chattering_cutoff_hz", s.metrics.chattering.cutoff_hz}};
+}
+
+void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
+  std::filesystem::path tmp = path;
+  tmp += ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp.string()));
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(fmt::format("{}: write failed", tmp.string()));
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+std::filesystem::path make_run_folder(const std::filesystem::path& requested, const std::string& scenario_name,
+                                      const std::string& tag) {
+  std::filesystem::path folder = requested;
+  if (folder.empty()) {
+    const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+    std::tm local{};
+    localtime_r(&now, &local);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &local);
+    folder = std::filesystem::path("runs") / fmt::format("{}-{}-{}", scenario_name, tag, stamp);
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) throw std::runtime_error(fmt::format("{}: cannot create run folder: {}", folder.string(), ec.message()));
+  return folder;
+}
+
+}  // namespace exo

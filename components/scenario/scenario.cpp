@@ -1,1 +1,25 @@
-// placeholder: implemented by its owner
+#include "scenario/scenario.h"
+
+#include <cmath>
+
+namespace exo {
+
+namespace {
+// The "settled" default window starts after the observers' transient (spec "Scenarios": metrics from 2 s).
+constexpr double kSettledStart_s = 2.0;
+}  // namespace
+
+std::uint64_t Scenario::sample_count() const noexcept {
+  // validate_scenario() guarantees duration·Fs is a positive integer to within 1e-9.
+  const long long count = std::llround(duration_s * sample_rate_hz);
+  return count > 0 ? static_cast<std::uint64_t>(count) : 0U;
+}
+
+std::vector<TimeWindow> Scenario::effective_windows() const {
+  if (!metrics.windows.empty()) return metrics.windows;
+  std::vector<TimeWindow> windows{{"all", 0.0, duration_s}};
+  if (duration_s > kSettledStart_s) windows.push_back({"settled", kSettledStart_s, duration_s});
+  return windows;
+}
+
+}  // namespace exo

@@ -1,1 +1,9 @@
-# benchmarks
+# Benchmarks print figures; they are not correctness tests. Run: build/release/tests/benchmarks/exo-core-benchmark
+find_package(benchmark REQUIRED)
+
+add_executable(exo-core-benchmark core_benchmark.cpp)
+target_link_libraries(exo-core-benchmark PRIVATE exo::closed_loop exo::scenario benchmark::benchmark exo::warnings)
+target_compile_definitions(exo-core-benchmark PRIVATE EXO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# A smoke run under CTest (label bench) so the benchmark binary cannot rot; the figures come from a full run.
+add_test(NAME benchmark.core.smoke COMMAND exo-core-benchmark --benchmark_min_time=0.01 --benchmark_filter=Step)
+set_tests_properties(benchmark.core.smoke PROPERTIES LABELS bench)

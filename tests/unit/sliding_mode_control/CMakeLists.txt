@@ -1,1 +1,5 @@
 # unit tests of components/sliding_mode_control
+# plant_simulation/rk4.h is header-only; the include path comes with exo::model.
+exo_unit_test(sliding_mode_control_test
+  SOURCES reference_trajectory_test.cpp sliding_mode_controller_test.cpp sliding_mode_closed_loop_test.cpp
+  DEPS exo::sliding_mode_control)

@@ -1,0 +1,43 @@
+#pragma once
+/// The error channels of a run and their statistics, computed the same way by exo-sim and by the
+/// monitor from a SampleRecord. Allocates at construction only.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "closed_loop/closed_loop.h"
+#include "metrics/chattering.h"
+#include "metrics/error_metrics.h"
+
+namespace exo {
+
+class RunMetrics {
+ public:
+  static constexpr std::size_t max_channels = 24;
+
+  explicit RunMetrics(const Scenario& scenario);
+
+  /// Adds sample k: tracking errors x − x_ref, estimation errors x̂ − x and d̂ − d of every observer
+  /// run, the torques, and u1/u2 into the chattering window.
+  void add(const SampleRecord& record) noexcept;
+
+  [[nodiscard]] const WindowedErrorMetrics& errors() const noexcept { return errors_; }
+  [[nodiscard]] ChatteringMetrics chattering(std::size_t joint) const { return chattering_[joint].metrics(); }
+  [[nodiscard]] const ChatteringRecorder& chattering_recorder(std::size_t joint) const noexcept { return chattering_[joint]; }
+  [[nodiscard]] std::uint64_t samples() const noexcept { return samples_; }
+  [[nodiscard]] std::uint64_t non_finite_samples() const noexcept { return non_finite_samples_; }
+
+ private:
+  bool cascade_;
+  bool ekf_;
+  WindowedErrorMetrics errors_;
+  std::array<ChatteringRecorder, 2> chattering_;
+  std::uint64_t samples_ = 0;
+  std::uint64_t non_finite_samples_ = 0;
+};
+
+/// The names of the error channels a scenario produces, in RunMetrics' order.
+std::vector<std::string> run_metric_channels(const Scenario& scenario);
+
+}  // namespace exo

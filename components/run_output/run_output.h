@@ -1,0 +1,54 @@
+#pragma once
+/// A run folder: the CSV time series (one row per sample, units in the column names) and
+/// summary.json with every metric. Shared by exo-sim and exo-monitor so both write the same layout.
+/// Doubles are written in their shortest exact form, so equal text means equal bits.
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "closed_loop/closed_loop.h"
+#include "closed_loop/run_metrics.h"
+
+namespace exo {
+
+class RunCsvWriter {
+ public:
+  /// Opens (truncates) `path` and writes the header. Throws std::runtime_error naming the path.
+  RunCsvWriter(const std::filesystem::path& path, const Scenario& scenario);
+  ~RunCsvWriter();
+  RunCsvWriter(const RunCsvWriter&) = delete;
+  RunCsvWriter& operator=(const RunCsvWriter&) = delete;
+
+  void write(const SampleRecord& record);
+  void flush();
+  /// Flushes and closes; throws std::runtime_error if the data could not be written.
+  void close();
+  [[nodiscard]] std::uint64_t rows() const noexcept { return rows_; }
+
+  /// The column names for a scenario (the observers it runs decide which estimate columns exist).
+  static std::vector<std::string> columns(const Scenario& scenario);
+
+ private:
+  std::filesystem::path path_;
+  std::FILE* file_ = nullptr;
+  bool cascade_;
+  bool ekf_;
+  std::string line_;
+  std::uint64_t rows_ = 0;
+};
+
+/// Every metric of a run: error RMS/max per window and channel, chattering of u1 and u2, counts.
+nlohmann::json metrics_json(const RunMetrics& metrics);
+/// The scenario's identity and the settings that matter to read the figures.
+nlohmann::json scenario_json(const Scenario& scenario);
+/// Writes text to `path` through a temporary file and a rename, so a reader never sees half a file.
+void write_file_atomically(const std::filesystem::path& path, const std::string& text);
+/// Creates (and returns) `requested` if not empty, else runs/<name>-<tag>-<YYYYmmdd-HHMMSS>.
+std::filesystem::path make_run_folder(const std::filesystem::path& requested, const std::string& scenario_name,
+                                      const std::string& tag);
+
+}  // namespace exo

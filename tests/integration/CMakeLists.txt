@@ -1,0 +1,2 @@
+# Integration tests start real executables (label: integration).
+add_subdirectory(simulator)
