@@ -9,6 +9,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Every executable lands in <build>/bin, so launch files find the processes next to exo-launch.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # Warnings as an interface target every exo target links; no global flags.
 add_library(exo_warnings INTERFACE)
@@ -36,8 +38,8 @@ if(EXO_BUILD_DDS)
   add_subdirectory(observer)
   add_subdirectory(controller)
   add_subdirectory(monitor)
-  add_subdirectory(launch)
 endif()
+add_subdirectory(launch)  # the launcher itself has no DDS dependency
 
 if(EXO_BUILD_TESTS OR EXO_BUILD_BENCHMARKS)
   enable_testing()

@@ -20,3 +20,11 @@ add_subdirectory(closed_loop)
 add_subdirectory(run_output)
 add_subdirectory(simulator)
 
+# Issue 3: real-time helpers (no DDS) and the Fast DDS transport layer.
+add_subdirectory(realtime)
+if(EXO_BUILD_DDS)
+  find_package(fastcdr REQUIRED)
+  find_package(fastrtps 2.9 REQUIRED)
+  add_subdirectory(dds_transport)
+  add_subdirectory(process_support)
+endif()

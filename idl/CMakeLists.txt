@@ -1,1 +1,53 @@
-# filled in by issue 3
+# The wire contract (issue 3): IDL compiled by fastddsgen at BUILD time into the build tree, and
+# the QoS profiles every process reads. Nothing generated lands in the source tree.
+
+find_program(EXO_FASTDDSGEN fastddsgen REQUIRED)
+
+# exo_idl_library(<target> IDL <file.idl>... [HEADER_DIR <dir>])
+#   Runs fastddsgen on each IDL into ${CMAKE_CURRENT_BINARY_DIR}/generated/<dir> (default: the
+#   target name) and compiles the result into the static library <target>, alias exo::<target
+#   without its "exo_" prefix>. Consumers include "<dir>/<name>.h" and "<dir>/<name>PubSubTypes.h";
+#   the generated headers are SYSTEM includes so their warnings stay out of exo's builds.
+function(exo_idl_library target)
+  cmake_parse_arguments(ARG "" "HEADER_DIR" "IDL" ${ARGN})
+  if(NOT ARG_IDL)
+    message(FATAL_ERROR "exo_idl_library(${target}): no IDL files given")
+  endif()
+  if(NOT ARG_HEADER_DIR)
+    set(ARG_HEADER_DIR ${target})
+  endif()
+  set(include_root ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  set(out_dir ${include_root}/${ARG_HEADER_DIR})
+
+  set(generated_sources)
+  foreach(idl IN LISTS ARG_IDL)
+    get_filename_component(idl_path ${idl} ABSOLUTE)
+    get_filename_component(idl_name ${idl} NAME_WE)
+    # What fastddsgen 2.3 emits for <name>.idl without -example/-typeobject.
+    set(outputs
+      ${out_dir}/${idl_name}.h
+      ${out_dir}/${idl_name}.cxx
+      ${out_dir}/${idl_name}PubSubTypes.h
+      ${out_dir}/${idl_name}PubSubTypes.cxx)
+    add_custom_command(
+      OUTPUT ${outputs}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${out_dir}
+      COMMAND ${EXO_FASTDDSGEN} -replace -d ${out_dir} ${idl_path}
+      DEPENDS ${idl_path}
+      COMMENT "fastddsgen ${idl_name}.idl"
+      VERBATIM)
+    list(APPEND generated_sources ${out_dir}/${idl_name}.cxx ${out_dir}/${idl_name}PubSubTypes.cxx)
+  endforeach()
+
+  add_library(${target} STATIC ${generated_sources})
+  string(REGEX REPLACE "^exo_" "" alias_name ${target})
+  add_library(exo::${alias_name} ALIAS ${target})
+  target_include_directories(${target} SYSTEM PUBLIC ${include_root} PRIVATE ${out_dir})
+  target_link_libraries(${target} PUBLIC fastrtps fastcdr)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  # Generated code: no exo::warnings on purpose.
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+exo_idl_library(exo_idl IDL exo.idl HEADER_DIR exo_msgs)
+# idl/qos_profiles.xml is read at run time (components/dds_transport defines EXO_QOS_DEFAULT_FILE).

@@ -7,3 +7,7 @@ target_compile_definitions(exo-core-benchmark PRIVATE EXO_SOURCE_DIR="${PROJECT_
 # A smoke run under CTest (label bench) so the benchmark binary cannot rot; the figures come from a full run.
 add_test(NAME benchmark.core.smoke COMMAND exo-core-benchmark --benchmark_min_time=0.01 --benchmark_filter=Step)
 set_tests_properties(benchmark.core.smoke PROPERTIES LABELS bench)
+
+if(EXO_BUILD_DDS)
+  include(dds_floor.cmake)
+endif()

@@ -1,2 +1,3 @@
 # Integration tests start real executables (label: integration).
 add_subdirectory(simulator)
+add_subdirectory(launcher)

@@ -7,3 +7,9 @@ add_subdirectory(sliding_mode_control)
 add_subdirectory(metrics)
 add_subdirectory(scenario)
 add_subdirectory(closed_loop)
+
+# Issue 3: real-time helpers and the Fast DDS transport layer.
+add_subdirectory(realtime)
+if(EXO_BUILD_DDS)
+  add_subdirectory(dds_transport)
+endif()

@@ -1,0 +1,144 @@
+#include "dds_transport/participant.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "dds_transport/topics.h"
+
+#ifndef EXO_QOS_DEFAULT_FILE
+#error "EXO_QOS_DEFAULT_FILE must be defined by the build (components/dds_transport/CMakeLists.txt)"
+#endif
+
+namespace exo::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+
+// The UDP port formula of the RTPS spec (7400 + 250·domain + offsets) overflows 65535 above 232.
+constexpr int max_domain_id = 232;
+
+int parse_domain_id(const char* text, const char* source) {
+  errno = 0;
+  char* end = nullptr;
+  const long value = std::strtol(text, &end, 10);
+  if (errno != 0 || end == text || *end != '\0' || value < 0 || value > max_domain_id) {
+    throw std::invalid_argument(std::string{source} + ": domain id must be an integer in [0, 232], got '" + text + "'");
+  }
+  return static_cast<int>(value);
+}
+
+}  // namespace
+
+int resolve_domain_id(std::optional<int> requested) {
+  if (requested) {
+    if (*requested < 0 || *requested > max_domain_id) {
+      throw std::invalid_argument("domain_id: must be in [0, 232], got " + std::to_string(*requested));
+    }
+    return *requested;
+  }
+  if (const char* env = std::getenv(domain_id_env); env != nullptr && *env != '\0') {
+    return parse_domain_id(env, domain_id_env);
+  }
+  return 0;
+}
+
+std::string resolve_qos_file(const std::string& requested) {
+  if (!requested.empty()) {
+    return requested;
+  }
+  if (const char* env = std::getenv(qos_file_env); env != nullptr && *env != '\0') {
+    return env;
+  }
+  return EXO_QOS_DEFAULT_FILE;
+}
+
+DdsParticipant::DdsParticipant(const ParticipantOptions& options)
+    : domain_id_(resolve_domain_id(options.domain_id)), qos_file_(resolve_qos_file(options.qos_file)) {
+  if (!std::filesystem::is_regular_file(qos_file_)) {
+    throw std::runtime_error("qos_file: no such file '" + qos_file_ + "'");
+  }
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  // Profiles first (issue 3 pitfall): QoS taken before loading would be the library defaults.
+  // load_profiles() consumes the implicit default files once, so a later call cannot override ours.
+  factory->load_profiles();
+  if (factory->load_XML_profiles_file(qos_file_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("qos_file: Fast DDS could not load '" + qos_file_ + "'");
+  }
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(profile::participant, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(std::string{"qos_file: no participant profile '"} + profile::participant + "' in " + qos_file_);
+  }
+  if (!options.name.empty()) {
+    qos.name(options.name);
+  }
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id_), qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("domain_id: could not create a participant on domain " + std::to_string(domain_id_));
+  }
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw std::runtime_error("participant: could not create its publisher/subscriber");
+  }
+}
+
+DdsParticipant::~DdsParticipant() {
+  std::vector<detail::Endpoint*> remaining;
+  {
+    const std::lock_guard lock(mutex_);
+    remaining.swap(endpoints_);
+  }
+  // Endpoints still alive lose their entity here instead of keeping dangling pointers.
+  for (auto* endpoint : remaining) {
+    endpoint->destroy_entity();
+  }
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Topic* DdsParticipant::topic(const std::string& name, detail::TypeFactory make_type) {
+  const std::lock_guard lock(mutex_);
+  fdds::TypeSupport type{make_type()};
+  if (const auto found = topics_.find(name); found != topics_.end()) {
+    if (found->second->get_type_name() != type.get_type_name()) {
+      throw std::runtime_error("topic '" + name + "' already has type " + found->second->get_type_name());
+    }
+    return found->second;
+  }
+  if (participant_->find_type(type.get_type_name()).empty() &&
+      type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("type " + type.get_type_name() + ": registration failed");
+  }
+  auto* created = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (created == nullptr) {
+    throw std::runtime_error("topic '" + name + "': creation failed");
+  }
+  topics_.emplace(name, created);
+  return created;
+}
+
+void DdsParticipant::attach(detail::Endpoint* endpoint) {
+  const std::lock_guard lock(mutex_);
+  endpoints_.push_back(endpoint);
+}
+
+void DdsParticipant::detach(detail::Endpoint* endpoint) noexcept {
+  const std::lock_guard lock(mutex_);
+  endpoints_.erase(std::remove(endpoints_.begin(), endpoints_.end(), endpoint), endpoints_.end());
+}
+
+}  // namespace exo::dds

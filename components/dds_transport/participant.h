@@ -1,0 +1,90 @@
+#pragma once
+/// One Fast DDS DomainParticipant with its publisher and subscriber, RAII (issue 3). Loads the
+/// QoS profiles file before any QoS is taken; tears everything down on destruction so a normal
+/// exit leaves no /dev/shm files. This header does not include Fast DDS.
+
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+class Publisher;
+class Subscriber;
+class Topic;
+class TopicDataType;
+}  // namespace eprosima::fastdds::dds
+
+namespace exo::dds {
+
+struct ParticipantOptions {
+  std::string qos_file;          ///< "" -> $EXO_QOS_FILE -> EXO_QOS_DEFAULT_FILE (idl/qos_profiles.xml)
+  std::optional<int> domain_id;  ///< unset -> $EXO_DOMAIN_ID -> 0
+  std::string name;              ///< participant name seen by discovery tools, e.g. "plant"
+
+  [[nodiscard]] static ParticipantOptions named(std::string participant_name, std::optional<int> domain = std::nullopt) {
+    ParticipantOptions options;
+    options.name = std::move(participant_name);
+    options.domain_id = domain;
+    return options;
+  }
+};
+
+/// The domain id in effect: `requested` if set, else $EXO_DOMAIN_ID, else 0.
+/// Throws std::invalid_argument naming the source if it is not an integer in [0, 232].
+[[nodiscard]] int resolve_domain_id(std::optional<int> requested);
+/// The profiles file in effect: `requested` if not empty, else $EXO_QOS_FILE, else the default.
+[[nodiscard]] std::string resolve_qos_file(const std::string& requested);
+
+namespace detail {
+/// Implemented by Writer/Reader internals so the participant can delete them before itself.
+class Endpoint {
+ public:
+  virtual void destroy_entity() noexcept = 0;
+
+ protected:
+  Endpoint() = default;
+  ~Endpoint() = default;
+  Endpoint(const Endpoint&) = delete;
+  Endpoint& operator=(const Endpoint&) = delete;
+};
+/// Makes a new instance of a generated PubSubType (owned by the caller).
+using TypeFactory = eprosima::fastdds::dds::TopicDataType* (*)();
+}  // namespace detail
+
+class DdsParticipant {
+ public:
+  /// Throws std::invalid_argument (bad domain id) or std::runtime_error (profiles file not
+  /// loadable, participant not creatable) naming what failed.
+  explicit DdsParticipant(const ParticipantOptions& options = {});
+  ~DdsParticipant();
+  DdsParticipant(const DdsParticipant&) = delete;
+  DdsParticipant& operator=(const DdsParticipant&) = delete;
+
+  [[nodiscard]] int domain_id() const noexcept { return domain_id_; }
+  [[nodiscard]] const std::string& qos_file() const noexcept { return qos_file_; }
+
+  // For Writer/Reader (endpoint.h); not needed by process code.
+  [[nodiscard]] eprosima::fastdds::dds::Publisher* publisher() const noexcept { return publisher_; }
+  [[nodiscard]] eprosima::fastdds::dds::Subscriber* subscriber() const noexcept { return subscriber_; }
+  /// The topic `name` of the type `make_type` makes; registers the type and creates the topic
+  /// the first time. Throws std::runtime_error if the name is taken by another type.
+  [[nodiscard]] eprosima::fastdds::dds::Topic* topic(const std::string& name, detail::TypeFactory make_type);
+  void attach(detail::Endpoint* endpoint);
+  void detach(detail::Endpoint* endpoint) noexcept;
+
+ private:
+  int domain_id_;
+  std::string qos_file_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::vector<detail::Endpoint*> endpoints_;
+};
+
+}  // namespace exo::dds

@@ -1,0 +1,176 @@
+#include "process_support/node.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <stdexcept>
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include "realtime/clock.h"
+#include "realtime/stop_signal.h"
+#include "scenario/scenario_loader.h"
+
+namespace exo {
+
+void add_node_options(CLI::App& app, NodeOptions& o) {
+  app.add_option("scenario", o.scenario_path, "scenario YAML file (see scenarios/ and docs/scenarios.md)")->required();
+  app.add_option("--domain", o.domain_id, "DDS domain id 0..232 (default: $EXO_DOMAIN_ID, else 0)");
+  app.add_option("--mode", o.mode, "run mode, overriding the scenario's distributed.mode")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--qos", o.qos_file, "Fast DDS XML profiles file (default: $EXO_QOS_FILE, else idl/qos_profiles.xml)");
+  app.add_option("--peer-timeout", o.peer_timeout_s, "seconds to wait for the other processes at start")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--fifo", o.fifo_priority, "SCHED_FIFO priority 1..99 (0: normal scheduling)")->check(CLI::Range(0, 99));
+  app.add_option("--cpus", o.cpu_list, "CPUs to pin to, e.g. 0 or 0,2-3");
+  app.add_flag("--mlock", o.lock_memory, "lock all memory (mlockall) after start-up");
+  app.add_flag("--dma-latency-zero", o.dma_latency_zero, "hold /dev/cpu_dma_latency at 0 (CPUs stay out of deep idle)");
+}
+
+Scenario load_node_scenario(const NodeOptions& o) {
+  Scenario s = load_scenario(o.scenario_path);
+  if (o.mode == "lockstep") s.distributed.mode = RunMode::lockstep;
+  if (o.mode == "realtime") s.distributed.mode = RunMode::realtime;
+  return s;
+}
+
+rt::RealtimeOptions realtime_options(const NodeOptions& o) {
+  rt::RealtimeOptions r;
+  r.fifo_priority = o.fifo_priority;
+  if (!o.cpu_list.empty()) r.cpu_affinity = rt::parse_cpu_list(o.cpu_list);
+  r.lock_memory = o.lock_memory;
+  r.hold_cpu_dma_latency_zero = o.dma_latency_zero;
+  return r;
+}
+
+NodeProfiles profiles_for(RunMode mode) noexcept {
+  if (mode == RunMode::lockstep) {
+    return {dds::profile::lockstep_writer, dds::profile::lockstep_reader, dds::profile::lockstep_monitor_writer,
+            dds::profile::lockstep_monitor_reader};
+  }
+  return {dds::profile::control_writer, dds::profile::control_reader, dds::profile::monitor_stream_writer,
+          dds::profile::monitor_reader};
+}
+
+void PeerStatuses::update(const exo_msgs::ProcessStatus& status) {
+  const auto& raw = status.process_name();
+  const std::string name(raw.data(), strnlen(raw.data(), raw.size()));
+  std::lock_guard lock(mutex_);
+  latest_[name] = status;
+  heard_ns_[name] = rt::now_ns();
+}
+
+std::optional<exo_msgs::ProcessState> PeerStatuses::state(const std::string& name) const {
+  std::lock_guard lock(mutex_);
+  const auto it = latest_.find(name);
+  if (it == latest_.end()) return std::nullopt;
+  return it->second.state();
+}
+
+std::int64_t PeerStatuses::last_heard_ns(const std::string& name) const {
+  std::lock_guard lock(mutex_);
+  const auto it = heard_ns_.find(name);
+  return it == heard_ns_.end() ? 0 : it->second;
+}
+
+std::optional<exo_msgs::ProcessStatus> PeerStatuses::latest(const std::string& name) const {
+  std::lock_guard lock(mutex_);
+  const auto it = latest_.find(name);
+  if (it == latest_.end()) return std::nullopt;
+  return it->second;
+}
+
+NodePresence::NodePresence(dds::DdsParticipant& participant, std::string name, const NodeCounters& counters)
+    : name_(std::move(name)),
+      counters_(counters),
+      writer_(participant, dds::profile::status_writer),
+      reader_(participant, dds::profile::status_reader,
+              [this](const exo_msgs::ProcessStatus& s) { peers_.update(s); }) {
+  if (name_.size() >= 32) throw std::invalid_argument("process name '" + name_ + "' is longer than 31 characters");
+  publish();
+  heartbeat_ = std::thread([this] { heartbeat_loop(); });
+}
+
+NodePresence::~NodePresence() {
+  stop_.store(true);
+  if (heartbeat_.joinable()) heartbeat_.join();
+}
+
+void NodePresence::set_state(exo_msgs::ProcessState state) {
+  state_.store(state);
+  publish();
+}
+
+void NodePresence::publish() {
+  exo_msgs::ProcessStatus s;
+  s.samples_processed(counters_.samples_processed.load());
+  s.deadline_misses(counters_.deadline_misses.load());
+  s.non_finite_inputs(counters_.non_finite_inputs.load());
+  s.stale_inputs(counters_.stale_inputs.load());
+  s.lost_samples(counters_.lost_samples.load());
+  s.last_seq(counters_.last_seq.load());
+  s.timestamp_ns(rt::now_ns());
+  s.pid(static_cast<std::int32_t>(getpid()));
+  s.state(static_cast<exo_msgs::ProcessState>(state_.load()));
+  std::array<char, 32> raw{};
+  std::memcpy(raw.data(), name_.data(), std::min<std::size_t>(name_.size(), 31));
+  s.process_name(raw);
+  std::lock_guard lock(publish_mutex_);
+  (void)writer_.write(s);
+}
+
+void NodePresence::heartbeat_loop() {
+  auto next = std::chrono::steady_clock::now();
+  int ticks = 0;
+  while (!stop_.load()) {
+    next += std::chrono::milliseconds(100);
+    std::this_thread::sleep_until(next);
+    // One status a second; the 100 ms wake-up only keeps shutdown prompt.
+    if (++ticks % 10 == 0) publish();
+  }
+}
+
+bool NodePresence::wait_for_running(const std::vector<std::string>& names, std::chrono::duration<double> timeout) const {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    bool all = true;
+    for (const auto& n : names) {
+      const auto st = peers_.state(n);
+      all = all && st.has_value() && *st != exo_msgs::PROCESS_STARTING;
+    }
+    if (all) return true;
+    if (rt::wait_for_stop(std::chrono::milliseconds(10))) return false;
+  }
+  return false;
+}
+
+bool NodePresence::ended(const std::string& name) const {
+  const auto st = peers_.state(name);
+  return st.has_value() && (*st == exo_msgs::PROCESS_FINISHED || *st == exo_msgs::PROCESS_FAILED);
+}
+
+LatencySummary summarize_latencies_ns(std::vector<std::int64_t> v) {
+  LatencySummary s;
+  v.erase(std::remove_if(v.begin(), v.end(), [](std::int64_t x) { return x < 0; }), v.end());
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  const auto rank = [&](double q) {
+    const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
+    return static_cast<double>(v[std::min(i, v.size() - 1)]) / 1000.0;
+  };
+  s.samples = v.size();
+  s.p50_us = rank(0.5);
+  s.p90_us = rank(0.9);
+  s.p99_us = rank(0.99);
+  s.p999_us = rank(0.999);
+  s.max_us = static_cast<double>(v.back()) / 1000.0;
+  double sum = 0.0;
+  for (auto x : v) sum += static_cast<double>(x);
+  s.mean_us = sum / static_cast<double>(v.size()) / 1000.0;
+  return s;
+}
+
+}  // namespace exo

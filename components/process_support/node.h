@@ -1,0 +1,118 @@
+#pragma once
+/// What every exo process shares: its command line (scenario, domain, run mode, QoS file,
+/// real-time options), the status heartbeat it publishes, and the view of its peers' statuses
+/// used to start together and to end together.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "dds_transport/exo_types.h"
+#include "dds_transport/participant.h"
+#include "realtime/realtime_options.h"
+#include "scenario/scenario.h"
+
+namespace CLI {
+class App;
+}
+
+namespace exo {
+
+struct NodeOptions {
+  std::string scenario_path;
+  std::optional<int> domain_id;
+  std::string mode;  ///< "" = the scenario's distributed.mode
+  std::string qos_file;
+  double peer_timeout_s = 30.0;  ///< how long to wait for peers at start
+  int fifo_priority = 0;
+  std::string cpu_list;
+  bool lock_memory = false;
+  bool dma_latency_zero = false;
+};
+
+/// Adds the shared options to a CLI11 app.
+void add_node_options(CLI::App& app, NodeOptions& options);
+/// Loads the scenario and applies --mode. Throws ScenarioError / std::invalid_argument naming what is wrong.
+Scenario load_node_scenario(const NodeOptions& options);
+rt::RealtimeOptions realtime_options(const NodeOptions& options);
+/// The QoS profile names of the control path and the monitor streams for a run mode.
+struct NodeProfiles {
+  const char* control_writer;
+  const char* control_reader;
+  const char* monitor_writer;
+  const char* monitor_reader;
+};
+NodeProfiles profiles_for(RunMode mode) noexcept;
+
+/// The counters a process reports in its heartbeat; written by the loop, read by the heartbeat thread.
+struct NodeCounters {
+  std::atomic<std::uint64_t> samples_processed{0};
+  std::atomic<std::uint64_t> deadline_misses{0};
+  std::atomic<std::uint64_t> non_finite_inputs{0};
+  std::atomic<std::uint64_t> stale_inputs{0};
+  std::atomic<std::uint64_t> lost_samples{0};
+  std::atomic<std::uint64_t> last_seq{0};
+};
+
+/// The latest status of every process on the domain, by name.
+class PeerStatuses {
+ public:
+  void update(const exo_msgs::ProcessStatus& status);
+  /// The state of `name`, if it ever reported.
+  [[nodiscard]] std::optional<exo_msgs::ProcessState> state(const std::string& name) const;
+  /// Monotonic ns of the last status from `name` (0 if none).
+  [[nodiscard]] std::int64_t last_heard_ns(const std::string& name) const;
+  [[nodiscard]] std::optional<exo_msgs::ProcessStatus> latest(const std::string& name) const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::string, exo_msgs::ProcessStatus> latest_;
+  std::map<std::string, std::int64_t> heard_ns_;
+};
+
+/// A process's presence on the domain: publishes its status about once a second and on every
+/// state change (a thread of its own, never the control loop's), and listens to everyone else's.
+class NodePresence {
+ public:
+  NodePresence(dds::DdsParticipant& participant, std::string name, const NodeCounters& counters);
+  ~NodePresence();
+  NodePresence(const NodePresence&) = delete;
+  NodePresence& operator=(const NodePresence&) = delete;
+
+  void set_state(exo_msgs::ProcessState state);
+  [[nodiscard]] const PeerStatuses& peers() const noexcept { return peers_; }
+  /// Waits until every named peer reported RUNNING (or later); false on timeout or stop signal.
+  bool wait_for_running(const std::vector<std::string>& names, std::chrono::duration<double> timeout) const;
+  /// True once `name` reported FINISHED or FAILED.
+  [[nodiscard]] bool ended(const std::string& name) const;
+
+ private:
+  void publish();
+  void heartbeat_loop();
+
+  std::string name_;
+  const NodeCounters& counters_;
+  PeerStatuses peers_;
+  dds::Writer<exo_msgs::ProcessStatus> writer_;
+  dds::Reader<exo_msgs::ProcessStatus> reader_;
+  std::atomic<int> state_{exo_msgs::PROCESS_STARTING};
+  std::mutex publish_mutex_;
+  std::atomic<bool> stop_{false};
+  std::thread heartbeat_;
+};
+
+/// Percentiles of a latency sample in µs: p50, p90, p99, p99.9, max (nearest-rank).
+struct LatencySummary {
+  std::uint64_t samples = 0;
+  double p50_us = 0, p90_us = 0, p99_us = 0, p999_us = 0, max_us = 0, mean_us = 0;
+};
+LatencySummary summarize_latencies_ns(std::vector<std::int64_t> values_ns);
+
+}  // namespace exo

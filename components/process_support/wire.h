@@ -1,0 +1,42 @@
+#pragma once
+/// Conversions between the IDL samples (idl/exo.idl) and the math's plain values. The only code
+/// that knows both; every process main converts through here, so a value crosses the wire and
+/// comes back bit for bit (doubles on both sides).
+
+#include <cstdint>
+
+#include "closed_loop/closed_loop.h"
+#include "exo_msgs/exo.h"
+
+namespace exo::wire {
+
+exo_msgs::JointMeasurement measurement(const PlantSample& sample, std::uint64_t applied_command_seq);
+ObserverInput observer_input(const exo_msgs::JointMeasurement& m) noexcept;
+Vec2 measured_angles(const exo_msgs::JointMeasurement& m) noexcept;
+
+/// The observer's output for measurement m: the feedback estimate and, if run, the other one.
+exo_msgs::StateEstimate estimate(const exo_msgs::JointMeasurement& m, const ObserverNode& node,
+                                 const ObserverNode::Output& out);
+StateEstimate feedback_estimate(const exo_msgs::StateEstimate& e) noexcept;
+/// Back to the per-observer layout of SampleRecord (cascade / ekf by kind).
+ObserverNode::Output observer_output(const exo_msgs::StateEstimate& e) noexcept;
+
+exo_msgs::TorqueCommand command(const exo_msgs::StateEstimate& e, const ControlOutput& control);
+ControlOutput control_output(const exo_msgs::TorqueCommand& c) noexcept;
+Vec2 torque(const exo_msgs::TorqueCommand& c) noexcept;
+
+exo_msgs::PlantTruth truth(const PlantSample& sample);
+PlantSample plant_sample(const exo_msgs::PlantTruth& t) noexcept;
+
+exo_msgs::Reference reference(std::uint64_t seq, double t_s, const Reference& r);
+
+/// The record exo-sim logs for sample k, rebuilt from the three samples that carry it.
+SampleRecord record(const exo_msgs::PlantTruth& truth, const exo_msgs::StateEstimate& estimate,
+                    const exo_msgs::TorqueCommand& command) noexcept;
+
+/// True if every double of the sample is finite (inputs are checked, not trusted).
+bool finite(const exo_msgs::JointMeasurement& m) noexcept;
+bool finite(const exo_msgs::StateEstimate& e) noexcept;
+bool finite(const exo_msgs::TorqueCommand& c) noexcept;
+
+}  // namespace exo::wire

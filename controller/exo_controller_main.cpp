@@ -1,0 +1,102 @@
+// exo-controller: for every state estimate (which carries the y_k it is based on), computes the
+// SMC torque u_k (exo::SlidingModeController, exactly as exo-sim) and publishes it from the
+// reader's listener; the reference goes to the monitor on a stream of its own.
+#include <atomic>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "closed_loop/closed_loop.h"
+#include "dds_transport/exo_types.h"
+#include "process_support/node.h"
+#include "process_support/wire.h"
+#include "realtime/clock.h"
+#include "realtime/stop_signal.h"
+#include "scenario/scenario_loader.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"exo-controller: the sliding-mode tracking controller as a DDS process.\n"
+               "Turns state estimates into torque commands for exo-plant."};
+  exo::NodeOptions options;
+  exo::add_node_options(app, options);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const exo::Scenario scenario = exo::load_node_scenario(options);
+    exo::rt::install_stop_signal_handlers();
+    const exo::rt::RealtimeReport rt_report = exo::rt::apply_realtime_options(exo::realtime_options(options), std::cerr);
+    const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
+    const exo::SlidingModeController controller = exo::make_controller(scenario);
+
+    exo::dds::ParticipantOptions participant_options = exo::dds::ParticipantOptions::named("controller", options.domain_id);
+    participant_options.qos_file = options.qos_file;
+    exo::dds::DdsParticipant participant(participant_options);
+    exo::dds::Writer<exo_msgs::TorqueCommand> commands(participant, profiles.control_writer);
+    exo::dds::Writer<exo_msgs::Reference> references(participant, profiles.monitor_writer);
+    exo::NodeCounters counters;
+    // The newest measurement index seen directly from the plant: an estimate far behind it means
+    // the observer is lagging or gone (counted as stale; the safe-state reaction comes later).
+    std::atomic<std::uint64_t> newest_measurement{0};
+    exo::dds::Reader<exo_msgs::JointMeasurement> measurements(
+        participant, profiles.control_reader,
+        [&](const exo_msgs::JointMeasurement& m) { newest_measurement.store(m.seq(), std::memory_order_relaxed); });
+    bool have_last = false;
+    std::uint64_t last_seq = 0;
+    exo::dds::Reader<exo_msgs::StateEstimate> estimates(
+        participant, profiles.control_reader, [&](const exo_msgs::StateEstimate& e) {
+          const std::int64_t received = exo::rt::now_ns();
+          if (!exo::wire::finite(e)) {
+            counters.non_finite_inputs.fetch_add(1, std::memory_order_relaxed);
+            return;
+          }
+          if ((have_last && e.seq() <= last_seq) || e.seq() + 2 < newest_measurement.load(std::memory_order_relaxed)) {
+            counters.stale_inputs.fetch_add(1, std::memory_order_relaxed);
+            if (have_last && e.seq() <= last_seq) return;
+          }
+          if (have_last && e.seq() > last_seq + 1) {
+            counters.lost_samples.fetch_add(e.seq() - last_seq - 1, std::memory_order_relaxed);
+          }
+          have_last = true;
+          last_seq = e.seq();
+          const exo::Vec2 y(e.measured_angles_rad()[0], e.measured_angles_rad()[1]);
+          const exo::ControlOutput u = controller.step(e.t_s(), y, exo::wire::feedback_estimate(e));
+          exo_msgs::TorqueCommand c = exo::wire::command(e, u);
+          c.controller_receive_ns(received);
+          c.controller_publish_ns(exo::rt::now_ns());
+          (void)commands.write(c);
+          (void)references.write(exo::wire::reference(e.seq(), e.t_s(), u.reference));
+          counters.samples_processed.fetch_add(1, std::memory_order_relaxed);
+          counters.last_seq.store(e.seq(), std::memory_order_relaxed);
+        });
+    exo::NodePresence presence(participant, "controller", counters);
+
+    const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
+    const auto timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
+    if (!estimates.wait_for_matched(1, timeout_ns) || !commands.wait_for_matched(1, timeout_ns) ||
+        !measurements.wait_for_matched(1, timeout_ns)) {
+      if (exo::rt::stop_requested()) return 130;
+      std::cerr << "exo-controller: error: exo-observer and exo-plant did not match within " << options.peer_timeout_s
+                << " s on domain " << participant.domain_id() << "\n";
+      presence.set_state(exo_msgs::PROCESS_FAILED);
+      return 3;
+    }
+    presence.set_state(exo_msgs::PROCESS_RUNNING);
+    std::cout << fmt::format("exo-controller: ready on domain {}: SMC β=({}, {}) K=({}, {}) μ={} ({})\n",
+                             participant.domain_id(), scenario.controller.beta(0), scenario.controller.beta(1),
+                             scenario.controller.k(0), scenario.controller.k(1), scenario.controller.mu,
+                             exo::rt::describe(rt_report))
+              << std::flush;
+    while (!presence.ended("plant") && !exo::rt::wait_for_stop(std::chrono::milliseconds(20))) {
+    }
+    presence.set_state(exo_msgs::PROCESS_FINISHED);
+    std::cout << fmt::format("exo-controller: {} samples, lost {}, stale {}, non-finite {}\n",
+                             counters.samples_processed.load(), counters.lost_samples.load(),
+                             counters.stale_inputs.load(), counters.non_finite_inputs.load())
+              << std::flush;
+    return exo::rt::stop_requested() ? 130 : 0;
+  } catch (const std::exception& e) {
+    std::cerr << "exo-controller: error: " << e.what() << "\n";
+    return 2;
+  }
+}

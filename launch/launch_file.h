@@ -1,0 +1,76 @@
+#pragma once
+/// The launch file (schema: docs/launch.md): which processes to start, where, with what, and how to
+/// stop them. load_launch_file() parses, validates and substitutes ${...}. Like the scenario loader,
+/// every error names the file, the key path and the reason: "<file>: <key.path>: <reason> (line N)".
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace exo::launch {
+
+class LaunchFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class ProcessRole {
+  worker,    ///< runs until it exits or the run ends
+  terminal,  ///< the run ends when every terminal process has exited (e.g. the monitor)
+};
+
+/// One process, every ${...} already substituted.
+struct ProcessSpec {
+  std::string name;
+  std::string host = "local";
+  std::string command;
+  std::vector<std::string> args;
+  std::vector<std::pair<std::string, std::string>> env;  ///< added to the launcher's environment
+  std::string working_dir;                                ///< "" = the launcher's working directory
+  double start_delay_s = 0.0;                             ///< after the run starts
+  bool required = true;                                   ///< its failure stops the run
+  ProcessRole role = ProcessRole::worker;
+  std::string key_path;  ///< "processes[2]", to name it in later errors
+  int line = 0;          ///< 1-based line of its entry, 0 if unknown
+  int command_line_number = 0;      ///< 1-based line of `command`
+  int working_dir_line_number = 0;  ///< 1-based line of `working_dir`, 0 if not given
+};
+
+/// The stop sequence: SIGINT, grace_period_s, SIGTERM, terminate_timeout_s, SIGKILL.
+struct ShutdownPolicy {
+  double grace_period_s = 5.0;
+  double terminate_timeout_s = 5.0;
+  bool clean_shm = true;  ///< remove stale Fast DDS files from /dev/shm after the run
+};
+
+struct ResolvedVariable {
+  std::string name;
+  std::string value;
+  std::string origin;  ///< "built-in", "variables", "--set"
+};
+
+struct LaunchPlan {
+  std::string name;
+  std::string source_path;
+  std::vector<ResolvedVariable> variables;  ///< built-ins first, then the file's, in order
+  std::vector<ProcessSpec> processes;
+  ShutdownPolicy shutdown;
+
+  [[nodiscard]] bool has_terminal_process() const noexcept;
+};
+
+struct LoadOptions {
+  std::vector<std::pair<std::string, std::string>> overrides;  ///< --set KEY=VALUE, in order
+  std::string build_dir;  ///< the default of ${build_dir} (the exo-launch executable's folder)
+};
+
+/// Reads and validates `path`. Throws LaunchFileError.
+LaunchPlan load_launch_file(const std::string& path, const LoadOptions& options);
+/// Parses YAML text; `origin` names it in errors and `launch_dir` is ${launch_dir}.
+LaunchPlan parse_launch_file(const std::string& yaml_text, const std::string& origin,
+                             const std::string& launch_dir, const LoadOptions& options);
+
+const char* to_string(ProcessRole role) noexcept;
+
+}  // namespace exo::launch

@@ -1,0 +1,26 @@
+# The four processes of the distributed run on this host (docs/launch.md):
+#   exo-launch launch/local.yaml [--set scenario=scenarios/noise.yaml] [--set domain_id=7]
+# The run ends when the monitor (the terminal process) has written its summary and exited; the
+# others are then stopped with SIGINT. ${build_dir} is the folder of exo-launch, where the build
+# puts exo-plant & co (override: --set build_dir=...).
+name: local
+variables:
+  scenario: ${launch_dir}/../scenarios/nominal.yaml
+  domain_id: 0
+processes:
+  - name: plant
+    command: ${build_dir}/exo-plant
+    args: ["${scenario}", "--domain", "${domain_id}"]
+  - name: observer
+    command: ${build_dir}/exo-observer
+    args: ["${scenario}", "--domain", "${domain_id}"]
+  - name: controller
+    command: ${build_dir}/exo-controller
+    args: ["${scenario}", "--domain", "${domain_id}"]
+  - name: monitor
+    command: ${build_dir}/exo-monitor
+    args: ["${scenario}", "--domain", "${domain_id}"]
+    role: terminal
+shutdown:
+  grace_period_s: 5
+  terminate_timeout_s: 2

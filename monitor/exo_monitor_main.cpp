@@ -1,0 +1,282 @@
+// exo-monitor: subscribes to the plant truth, the estimates and the commands, joins them by seq
+// into the records exo-sim logs, and writes the same run folder (series.csv, summary.json,
+// scenario.yaml) plus latency figures per hop and for the loop, deadline misses and lost samples.
+// A live status line about once a second. Its readers are best-effort in real-time mode, so a slow
+// or stopped monitor loses samples (and says which) but never delays the control path.
+#include <deque>
+#include <iostream>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "closed_loop/closed_loop.h"
+#include "closed_loop/run_metrics.h"
+#include "dds_transport/exo_types.h"
+#include "process_support/node.h"
+#include "process_support/wire.h"
+#include "realtime/clock.h"
+#include "realtime/stop_signal.h"
+#include "run_output/run_output.h"
+#include "sample_joiner.h"
+#include "scenario/scenario_loader.h"
+
+namespace {
+
+/// Hands samples from a DDS listener thread to the monitor's thread (the monitor may lock).
+template <typename T>
+class Mailbox {
+ public:
+  void push(const T& v) {
+    std::lock_guard lock(mutex_);
+    items_.push_back(v);
+  }
+  void drain(std::vector<T>& out) {
+    std::lock_guard lock(mutex_);
+    out.assign(items_.begin(), items_.end());
+    items_.clear();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::deque<T> items_;
+};
+
+/// Latencies of the chain, ns, one entry per joined sample (−1 where unknown).
+struct LatencyLog {
+  std::vector<std::int64_t> plant_to_observer, observer_compute, observer_to_controller, controller_compute,
+      controller_to_plant, loop;
+  void reserve(std::size_t n) {
+    for (auto* v : {&plant_to_observer, &observer_compute, &observer_to_controller, &controller_compute,
+                    &controller_to_plant, &loop})
+      v->reserve(n);
+  }
+};
+
+nlohmann::json to_json(const exo::LatencySummary& s) {
+  return {{"samples", s.samples}, {"p50_us", s.p50_us}, {"p90_us", s.p90_us}, {"p99_us", s.p99_us},
+          {"p99_9_us", s.p999_us}, {"max_us", s.max_us}, {"mean_us", s.mean_us}};
+}
+
+std::int64_t diff_or_unknown(std::int64_t later, std::int64_t earlier) {
+  return (later > 0 && earlier > 0) ? later - earlier : -1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"exo-monitor: logs a distributed exo run (the run folder of exo-sim plus latency figures)\n"
+               "and shows a live status line about once a second."};
+  exo::NodeOptions options;
+  exo::add_node_options(app, options);
+  std::string output;
+  double drain_s = 2.0;
+  app.add_option("-o,--output", output, "run folder to write (default: runs/<scenario>-<mode>-<date-time>)");
+  app.add_option("--drain", drain_s, "seconds to wait for the last samples after the plant finished")
+      ->check(CLI::NonNegativeNumber);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const exo::Scenario scenario = exo::load_node_scenario(options);
+    exo::rt::install_stop_signal_handlers();
+    const bool lockstep = scenario.distributed.mode == exo::RunMode::lockstep;
+    const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
+    const std::filesystem::path folder =
+        exo::make_run_folder(output, scenario.name, lockstep ? "lockstep" : "realtime");
+    exo::RunCsvWriter csv(folder / "series.csv", scenario);
+    exo::write_file_atomically(folder / "scenario.yaml", exo::scenario_to_yaml(scenario));
+    exo::RunMetrics metrics(scenario);
+
+    exo::dds::ParticipantOptions participant_options = exo::dds::ParticipantOptions::named("monitor", options.domain_id);
+    participant_options.qos_file = options.qos_file;
+    exo::dds::DdsParticipant participant(participant_options);
+    Mailbox<exo_msgs::PlantTruth> truth_box;
+    Mailbox<exo_msgs::StateEstimate> estimate_box;
+    Mailbox<exo_msgs::TorqueCommand> command_box;
+    exo::dds::Reader<exo_msgs::PlantTruth> truths(participant, profiles.monitor_reader,
+                                                  [&](const exo_msgs::PlantTruth& t) { truth_box.push(t); });
+    exo::dds::Reader<exo_msgs::StateEstimate> estimates(participant, profiles.monitor_reader,
+                                                        [&](const exo_msgs::StateEstimate& e) { estimate_box.push(e); });
+    exo::dds::Reader<exo_msgs::TorqueCommand> commands(participant, profiles.monitor_reader,
+                                                       [&](const exo_msgs::TorqueCommand& c) { command_box.push(c); });
+    exo::NodeCounters counters;
+    exo::NodePresence presence(participant, "monitor", counters);
+
+    const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
+    const auto timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
+    if (!truths.wait_for_matched(1, timeout_ns) || !estimates.wait_for_matched(1, timeout_ns) ||
+        !commands.wait_for_matched(1, timeout_ns)) {
+      if (exo::rt::stop_requested()) return 130;
+      std::cerr << "exo-monitor: error: the plant, observer and controller did not match within "
+                << options.peer_timeout_s << " s on domain " << participant.domain_id() << "\n";
+      presence.set_state(exo_msgs::PROCESS_FAILED);
+      return 3;
+    }
+    presence.set_state(exo_msgs::PROCESS_RUNNING);
+    std::cout << fmt::format("exo-monitor: logging '{}' ({}) on domain {} -> {}\n", scenario.name,
+                             lockstep ? "lockstep" : "realtime", participant.domain_id(), folder.string())
+              << std::flush;
+
+    const std::uint64_t n = scenario.sample_count();
+    // Give up on a missing sample once records 0.2 s newer are complete (at least 50 samples).
+    const auto give_up = std::max<std::uint64_t>(50, static_cast<std::uint64_t>(0.2 * scenario.sample_rate_hz));
+    exo::SampleJoiner joiner(1 << 16, give_up);
+    LatencyLog latency;
+    latency.reserve(n);
+    std::vector<exo_msgs::PlantTruth> truth_batch;
+    std::vector<exo_msgs::StateEstimate> estimate_batch;
+    std::vector<exo_msgs::TorqueCommand> command_batch;
+    std::optional<exo_msgs::TorqueCommand> previous_command;
+    std::vector<std::int64_t> last_second_loop;
+    std::uint64_t rows = 0;
+    std::uint64_t plant_misses = 0;
+    double live_sum_sq[2] = {0, 0};
+    std::size_t live_count = 0;
+    auto next_live = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    std::optional<std::chrono::steady_clock::time_point> plant_ended_at;
+
+    const auto emit = [&](const exo::JoinedSample& j) {
+      const exo::SampleRecord r = exo::wire::record(j.truth, j.estimate, j.command);
+      csv.write(r);
+      metrics.add(r);
+      ++rows;
+      const auto& e = j.estimate;
+      const auto& c = j.command;
+      latency.plant_to_observer.push_back(diff_or_unknown(e.observer_receive_ns(), e.plant_publish_ns()));
+      latency.observer_compute.push_back(diff_or_unknown(e.observer_publish_ns(), e.observer_receive_ns()));
+      latency.observer_to_controller.push_back(diff_or_unknown(c.controller_receive_ns(), c.observer_publish_ns()));
+      latency.controller_compute.push_back(diff_or_unknown(c.controller_publish_ns(), c.controller_receive_ns()));
+      // The truth of k carries the plant's receive time of command k−1 and the loop round trip.
+      if (previous_command && previous_command->seq() + 1 == j.truth.seq()) {
+        latency.controller_to_plant.push_back(
+            diff_or_unknown(j.truth.plant_receive_ns(), previous_command->controller_publish_ns()));
+        latency.loop.push_back(j.truth.loop_round_trip_ns());
+        last_second_loop.push_back(j.truth.loop_round_trip_ns());
+      }
+      previous_command = c;
+      plant_misses = j.truth.deadline_misses();
+      for (int i = 0; i < 2; ++i) {
+        const double err = r.plant.x(i == 0 ? 0 : 2) - r.control.reference.position_rad(i);
+        live_sum_sq[i] += err * err;
+      }
+      ++live_count;
+      counters.samples_processed.store(rows, std::memory_order_relaxed);
+      counters.last_seq.store(r.k, std::memory_order_relaxed);
+    };
+
+    bool interrupted = false;
+    for (;;) {
+      truth_box.drain(truth_batch);
+      estimate_box.drain(estimate_batch);
+      command_box.drain(command_batch);
+      for (const auto& t : truth_batch) joiner.add(t);
+      for (const auto& e : estimate_batch) joiner.add(e);
+      for (const auto& c : command_batch) joiner.add(c);
+      while (auto j = joiner.next()) emit(*j);
+      counters.lost_samples.store(joiner.lost(), std::memory_order_relaxed);
+
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= next_live) {
+        const exo::LatencySummary s = exo::summarize_latencies_ns(last_second_loop);
+        last_second_loop.clear();
+        const double t = static_cast<double>(joiner.next_seq()) * scenario.sample_period_s();
+        std::cout << fmt::format(
+                         "exo-monitor: t {:6.2f} s | tracking rms (last s) hip {:.2e} knee {:.2e} rad | loop p50 "
+                         "{:.0f} p99 {:.0f} max {:.0f} µs | misses {} | lost {}\n",
+                         t, live_count ? std::sqrt(live_sum_sq[0] / static_cast<double>(live_count)) : 0.0,
+                         live_count ? std::sqrt(live_sum_sq[1] / static_cast<double>(live_count)) : 0.0, s.p50_us,
+                         s.p99_us, s.max_us, plant_misses, joiner.lost())
+                  << std::flush;
+        live_sum_sq[0] = live_sum_sq[1] = 0.0;
+        live_count = 0;
+        next_live += std::chrono::seconds(1);
+        if (next_live < now) next_live = now + std::chrono::seconds(1);
+      }
+      if (exo::rt::stop_requested()) {
+        interrupted = true;
+        break;
+      }
+      if (joiner.next_seq() >= n) break;
+      if (presence.ended("plant")) {
+        if (!plant_ended_at) plant_ended_at = now;
+        const auto plant = presence.peers().latest("plant");
+        const std::uint64_t plant_end = plant ? plant->last_seq() + 1 : n;
+        if (joiner.next_seq() >= plant_end || now - *plant_ended_at > std::chrono::duration<double>(drain_s)) {
+          joiner.finish(std::min(plant_end, n));
+          break;
+        }
+      }
+      (void)exo::rt::wait_for_stop(std::chrono::milliseconds(2));
+    }
+    csv.close();
+
+    const auto plant_status = presence.peers().latest("plant");
+    nlohmann::json summary;
+    summary["tool"] = "exo-monitor";
+    summary["mode"] = lockstep ? "lockstep" : "realtime";
+    summary["domain_id"] = participant.domain_id();
+    summary["scenario"] = exo::scenario_json(scenario);
+    summary["metrics"] = exo::metrics_json(metrics);
+    summary["interrupted"] = interrupted;
+    summary["samples"] = rows;
+    summary["expected_samples"] = n;
+    nlohmann::json gaps = nlohmann::json::array();
+    for (const auto& g : joiner.gaps()) {
+      gaps.push_back({{"first_seq", g.first_seq}, {"last_seq", g.last_seq},
+                      {"start_s", static_cast<double>(g.first_seq) * scenario.sample_period_s()},
+                      {"duration_s", static_cast<double>(g.last_seq - g.first_seq + 1) * scenario.sample_period_s()}});
+    }
+    summary["monitor"] = {{"lost_samples", joiner.lost()},
+                          {"gaps", gaps},
+                          {"late_or_duplicate_samples", joiner.dropped_too_old()},
+                          {"overflow_drops", joiner.dropped_overflow()}};
+    const std::uint64_t misses = plant_status ? plant_status->deadline_misses() : plant_misses;
+    summary["plant"] = {{"deadline_misses", misses},
+                        {"samples", plant_status ? plant_status->samples_processed() : 0},
+                        {"deadline_miss_percent", plant_status && plant_status->samples_processed() > 0
+                                                      ? 100.0 * static_cast<double>(misses) /
+                                                            static_cast<double>(plant_status->samples_processed())
+                                                      : 0.0}};
+    for (const char* peer : {"observer", "controller"}) {
+      if (const auto s = presence.peers().latest(peer)) {
+        summary[peer] = {{"samples", s->samples_processed()}, {"lost_samples", s->lost_samples()},
+                         {"stale_inputs", s->stale_inputs()}, {"non_finite_inputs", s->non_finite_inputs()}};
+      }
+    }
+    const exo::LatencySummary loop = exo::summarize_latencies_ns(latency.loop);
+    summary["latency"] = {{"loop_round_trip", to_json(loop)},
+                          {"plant_to_observer", to_json(exo::summarize_latencies_ns(latency.plant_to_observer))},
+                          {"observer_compute", to_json(exo::summarize_latencies_ns(latency.observer_compute))},
+                          {"observer_to_controller", to_json(exo::summarize_latencies_ns(latency.observer_to_controller))},
+                          {"controller_compute", to_json(exo::summarize_latencies_ns(latency.controller_compute))},
+                          {"controller_to_plant", to_json(exo::summarize_latencies_ns(latency.controller_to_plant))},
+                          {"note", "hops use each process's CLOCK_MONOTONIC (valid on one host); the loop round trip "
+                                   "uses the plant's clock only"}};
+    exo::write_file_atomically(folder / "summary.json", summary.dump(2) + "\n");
+    presence.set_state(exo_msgs::PROCESS_FINISHED);
+
+    const auto& windows = summary["metrics"]["windows"];
+    std::cout << fmt::format("exo-monitor: {} of {} samples logged{}, {} lost in {} gap(s), plant deadline misses {}\n",
+                             rows, n, interrupted ? " (interrupted)" : "", joiner.lost(), joiner.gaps().size(), misses);
+    std::cout << fmt::format("exo-monitor: loop round trip p50 {:.1f} µs, p90 {:.1f}, p99 {:.1f}, p99.9 {:.1f}, max {:.1f} µs\n",
+                             loop.p50_us, loop.p90_us, loop.p99_us, loop.p999_us, loop.max_us);
+    for (auto it = windows.begin(); it != windows.end(); ++it) {
+      const auto& ch = it.value()["channels"];
+      std::string line = fmt::format("exo-monitor:   {:<12} tracking rms hip {:.3e} knee {:.3e} rad", it.key(),
+                                     ch["tracking_x1_rad"]["rms"].get<double>(), ch["tracking_x3_rad"]["rms"].get<double>());
+      if (ch.contains("cascade_d1_Nm")) {
+        line += fmt::format(" | d̂ error rms {:.3e} {:.3e} N·m", ch["cascade_d1_Nm"]["rms"].get<double>(),
+                            ch["cascade_d2_Nm"]["rms"].get<double>());
+      }
+      std::cout << line << "\n";
+    }
+    std::cout << "exo-monitor: wrote " << (folder / "summary.json").string() << "\n" << std::flush;
+    return interrupted ? 130 : 0;
+  } catch (const std::exception& e) {
+    std::cerr << "exo-monitor: error: " << e.what() << "\n";
+    return 2;
+  }
+}

@@ -1,0 +1,91 @@
+// exo-observer: for every joint measurement y_k, steps the scenario's observers (the cascade
+// STD -> ASTSMO and/or the EKF, exo::ObserverNode, exactly as exo-sim does) and publishes the
+// estimate for t_k from the reader's listener, so the chain adds no queueing.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "closed_loop/closed_loop.h"
+#include "dds_transport/exo_types.h"
+#include "process_support/node.h"
+#include "process_support/wire.h"
+#include "realtime/clock.h"
+#include "realtime/stop_signal.h"
+#include "scenario/scenario_loader.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"exo-observer: the cascade STD + ASTSMO (and/or the EKF) as a DDS process.\n"
+               "Turns joint measurements into state and disturbance estimates."};
+  exo::NodeOptions options;
+  exo::add_node_options(app, options);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const exo::Scenario scenario = exo::load_node_scenario(options);
+    exo::rt::install_stop_signal_handlers();
+    const exo::rt::RealtimeReport rt_report = exo::rt::apply_realtime_options(exo::realtime_options(options), std::cerr);
+    const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
+    const exo::ObserverNode node(scenario);
+    exo::ObserverNode::State state = node.initial_state();
+
+    exo::dds::ParticipantOptions participant_options = exo::dds::ParticipantOptions::named("observer", options.domain_id);
+    participant_options.qos_file = options.qos_file;
+    exo::dds::DdsParticipant participant(participant_options);
+    exo::dds::Writer<exo_msgs::StateEstimate> estimates(participant, profiles.control_writer);
+    exo::NodeCounters counters;
+    bool have_last = false;
+    std::uint64_t last_seq = 0;
+    exo::dds::Reader<exo_msgs::JointMeasurement> measurements(
+        participant, profiles.control_reader, [&](const exo_msgs::JointMeasurement& m) {
+          const std::int64_t received = exo::rt::now_ns();
+          if (!exo::wire::finite(m)) {
+            counters.non_finite_inputs.fetch_add(1, std::memory_order_relaxed);
+            return;
+          }
+          if (have_last && m.seq() <= last_seq) {
+            counters.stale_inputs.fetch_add(1, std::memory_order_relaxed);
+            return;
+          }
+          if (have_last && m.seq() > last_seq + 1) {
+            counters.lost_samples.fetch_add(m.seq() - last_seq - 1, std::memory_order_relaxed);
+          }
+          have_last = true;
+          last_seq = m.seq();
+          const exo::ObserverNode::Output out = node.step(exo::wire::observer_input(m), state);
+          exo_msgs::StateEstimate e = exo::wire::estimate(m, node, out);
+          e.observer_receive_ns(received);
+          e.observer_publish_ns(exo::rt::now_ns());
+          (void)estimates.write(e);
+          counters.samples_processed.fetch_add(1, std::memory_order_relaxed);
+          counters.last_seq.store(m.seq(), std::memory_order_relaxed);
+        });
+    exo::NodePresence presence(participant, "observer", counters);
+
+    const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
+    const auto timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
+    if (!measurements.wait_for_matched(1, timeout_ns) || !estimates.wait_for_matched(1, timeout_ns)) {
+      if (exo::rt::stop_requested()) return 130;
+      std::cerr << "exo-observer: error: exo-plant and exo-controller did not match within " << options.peer_timeout_s
+                << " s on domain " << participant.domain_id() << "\n";
+      presence.set_state(exo_msgs::PROCESS_FAILED);
+      return 3;
+    }
+    presence.set_state(exo_msgs::PROCESS_RUNNING);
+    std::cout << fmt::format("exo-observer: ready on domain {}: {}{} feeding the controller ({})\n",
+                             participant.domain_id(), node.runs_cascade() ? "cascade " : "", node.runs_ekf() ? "ekf " : "",
+                             exo::to_string(node.feedback_kind()), exo::rt::describe(rt_report))
+              << std::flush;
+    while (!presence.ended("plant") && !exo::rt::wait_for_stop(std::chrono::milliseconds(20))) {
+    }
+    presence.set_state(exo_msgs::PROCESS_FINISHED);
+    std::cout << fmt::format("exo-observer: {} samples, lost {}, stale {}, non-finite {}\n",
+                             counters.samples_processed.load(), counters.lost_samples.load(),
+                             counters.stale_inputs.load(), counters.non_finite_inputs.load())
+              << std::flush;
+    return exo::rt::stop_requested() ? 130 : 0;
+  } catch (const std::exception& e) {
+    std::cerr << "exo-observer: error: " << e.what() << "\n";
+    return 2;
+  }
+}

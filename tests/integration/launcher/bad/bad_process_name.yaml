@@ -1,0 +1,5 @@
+# expect: processes[0].name: 'my plant' is not a valid name
+name: bad
+processes:
+  - name: my plant
+    command: /bin/true

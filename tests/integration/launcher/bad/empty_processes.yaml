@@ -1,0 +1,3 @@
+# expect: processes: is empty, expected at least one process
+name: bad
+processes: []

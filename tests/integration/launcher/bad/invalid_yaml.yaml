@@ -1,0 +1,4 @@
+# expect: invalid YAML
+name: bad
+processes:
+  - name: [unclosed

@@ -1,0 +1,4 @@
+# expect: name: missing (required)
+processes:
+  - name: a
+    command: /bin/true

@@ -1,0 +1,3 @@
+# expect: proceses: unknown key
+name: bad
+proceses: []

@@ -1,0 +1,191 @@
+#include "dds_transport/endpoint.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <ostream>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "dds_transport/exo_types.h"
+#include "dds_transport/topics.h"
+#include "test_domain.h"
+
+namespace exo::dds {
+namespace {
+
+using namespace std::chrono_literals;
+
+// Discovery between two participants of one process takes well under a second; 10 s absorbs a
+// loaded machine without hiding a real failure to match (which never completes).
+constexpr auto match_timeout = 10s;
+
+/// Collects the seq of every sample a reader callback sees.
+class SeqRecorder {
+ public:
+  explicit SeqRecorder(std::size_t capacity) { seqs_.reserve(capacity); }
+  void record(std::uint64_t seq) {
+    const std::lock_guard lock(mutex_);
+    seqs_.push_back(seq);
+    changed_.notify_all();
+  }
+  bool wait_for(std::size_t count, std::chrono::milliseconds timeout) {
+    std::unique_lock lock(mutex_);
+    return changed_.wait_for(lock, timeout, [&] { return seqs_.size() >= count; });
+  }
+  std::vector<std::uint64_t> seqs() {
+    const std::lock_guard lock(mutex_);
+    return seqs_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<std::uint64_t> seqs_;
+};
+
+exo_msgs::JointMeasurement measurement(std::uint64_t seq) {
+  exo_msgs::JointMeasurement sample;
+  sample.seq(seq);
+  sample.t_s(static_cast<double>(seq) * 1e-3);
+  sample.angles_rad({0.1, -0.2});
+  return sample;
+}
+
+struct ProfilePair {
+  const char* writer;
+  const char* reader;
+};
+
+void PrintTo(const ProfilePair& pair, std::ostream* out) { *out << pair.writer << " -> " << pair.reader; }
+
+class EndpointDelivery : public ::testing::TestWithParam<ProfilePair> {};
+
+TEST_P(EndpointDelivery, DeliversAThousandSamplesInOrderOneInFlight) {
+  constexpr std::size_t sample_count = 1000;
+  DdsParticipant publisher_side(ParticipantOptions::named("writer_side", testing::private_domain_id()));
+  DdsParticipant subscriber_side(ParticipantOptions::named("reader_side", testing::private_domain_id()));
+  SeqRecorder recorder(sample_count);
+  Reader<exo_msgs::JointMeasurement> reader(subscriber_side, GetParam().reader,
+                                            [&](const exo_msgs::JointMeasurement& y) { recorder.record(y.seq()); });
+  Writer<exo_msgs::JointMeasurement> writer(publisher_side, GetParam().writer);
+  ASSERT_TRUE(writer.wait_for_matched(1, match_timeout));
+  ASSERT_TRUE(reader.wait_for_matched(1, match_timeout));
+
+  for (std::uint64_t k = 0; k < sample_count; ++k) {
+    ASSERT_TRUE(writer.write(measurement(k))) << "sample " << k;
+    // One sample in flight, as in the loop (the next measurement follows the command): a
+    // best-effort KEEP_LAST 1 reader keeps only the newest sample, so an unpaced burst may
+    // legitimately overwrite samples its listener thread has not taken yet.
+    ASSERT_TRUE(recorder.wait_for(k + 1, 5s)) << "sample " << k << " not delivered";
+  }
+  ASSERT_TRUE(recorder.wait_for(sample_count, 10s)) << "received " << recorder.seqs().size();
+  const auto seqs = recorder.seqs();
+  ASSERT_EQ(seqs.size(), sample_count);
+  for (std::size_t k = 0; k < sample_count; ++k) {
+    ASSERT_EQ(seqs[k], k) << "out of order or lost at " << k;
+  }
+  EXPECT_EQ(reader.lost_samples(), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Profiles, EndpointDelivery,
+                         ::testing::Values(ProfilePair{profile::control_writer, profile::control_reader},
+                                           ProfilePair{profile::lockstep_writer, profile::lockstep_reader}),
+                         [](const auto& param_info) { return param_info.index == 0 ? std::string{"BestEffort"} : std::string{"Reliable"}; });
+
+TEST(Endpoint, ReliableProfileLosesNothingInAnUnpacedBurst) {
+  constexpr std::size_t sample_count = 1000;
+  DdsParticipant publisher_side(ParticipantOptions::named("", testing::private_domain_id()));
+  DdsParticipant subscriber_side(ParticipantOptions::named("", testing::private_domain_id()));
+  SeqRecorder recorder(sample_count);
+  Reader<exo_msgs::JointMeasurement> reader(subscriber_side, profile::lockstep_reader,
+                                            [&](const exo_msgs::JointMeasurement& y) { recorder.record(y.seq()); });
+  Writer<exo_msgs::JointMeasurement> writer(publisher_side, profile::lockstep_writer);
+  ASSERT_TRUE(writer.wait_for_matched(1, match_timeout));
+  ASSERT_TRUE(reader.wait_for_matched(1, match_timeout));
+  for (std::uint64_t k = 0; k < sample_count; ++k) {
+    // KEEP_ALL: write() waits for room (up to max_blocking_time) instead of dropping.
+    ASSERT_TRUE(writer.write(measurement(k))) << "sample " << k;
+  }
+  ASSERT_TRUE(recorder.wait_for(sample_count, 10s)) << "received " << recorder.seqs().size();
+  const auto seqs = recorder.seqs();
+  for (std::size_t k = 0; k < sample_count; ++k) {
+    ASSERT_EQ(seqs[k], k);
+  }
+}
+
+TEST(Endpoint, TakeLatestReturnsTheNewestSample) {
+  DdsParticipant participant(ParticipantOptions::named("", testing::private_domain_id()));
+  Reader<exo_msgs::JointMeasurement> reader(participant, profile::monitor_reader);
+  Writer<exo_msgs::JointMeasurement> writer(participant, profile::control_writer);
+  ASSERT_TRUE(writer.wait_for_matched(1, match_timeout));
+  exo_msgs::JointMeasurement latest;
+  EXPECT_FALSE(reader.take_latest(latest));
+  for (std::uint64_t k = 0; k < 3; ++k) {
+    ASSERT_TRUE(writer.write(measurement(k)));
+  }
+  // Delivery is asynchronous in general: poll for up to 5 s.
+  bool got = false;
+  for (int attempt = 0; attempt < 5000 && !(got && latest.seq() == 2); ++attempt) {
+    got = reader.take_latest(latest) || got;
+    std::this_thread::sleep_for(1ms);
+  }
+  EXPECT_TRUE(got);
+  EXPECT_EQ(latest.seq(), 2u);
+}
+
+TEST(Endpoint, WaitForMatchedTimesOutWithoutAPeer) {
+  DdsParticipant participant(ParticipantOptions::named("", testing::private_domain_id()));
+  Writer<exo_msgs::TorqueCommand> writer(participant, profile::control_writer);
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_FALSE(writer.wait_for_matched(1, 50ms));
+  EXPECT_GE(std::chrono::steady_clock::now() - start, 50ms);
+  EXPECT_EQ(writer.matched_count(), 0);
+}
+
+TEST(Endpoint, UnknownProfileThrowsNamingIt) {
+  DdsParticipant participant(ParticipantOptions::named("", testing::private_domain_id()));
+  try {
+    Writer<exo_msgs::Reference> writer(participant, "no_such_profile");
+    FAIL() << "expected std::runtime_error";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string{error.what()}.find("no_such_profile"), std::string::npos);
+  }
+}
+
+TEST(Endpoint, WriterAndReaderOfOneTopicShareItInOneParticipant) {
+  DdsParticipant participant(ParticipantOptions::named("", testing::private_domain_id()));
+  Writer<exo_msgs::ProcessStatus> writer(participant, profile::status_writer);
+  Reader<exo_msgs::ProcessStatus> reader(participant, profile::status_reader);
+  EXPECT_TRUE(reader.wait_for_matched(1, match_timeout));
+}
+
+TEST(Endpoint, EndpointOutlivingItsParticipantIsHarmless) {
+  auto participant = std::make_unique<DdsParticipant>(ParticipantOptions::named("", testing::private_domain_id()));
+  auto writer = std::make_unique<Writer<exo_msgs::PlantTruth>>(*participant, EndpointOptions{profile::monitor_stream_writer});
+  participant.reset();  // deletes the writer's entity first
+  EXPECT_FALSE(writer->write(exo_msgs::PlantTruth{}));
+  EXPECT_EQ(writer->matched_count(), 0);
+  writer.reset();
+}
+
+TEST(Endpoint, DeadlineFromCodeIsReportedWhenSamplesStop) {
+  DdsParticipant participant(ParticipantOptions::named("", testing::private_domain_id()));
+  constexpr std::int64_t deadline_ns = 2'000'000;  // 2·Ts at 1 kHz
+  Reader<exo_msgs::JointMeasurement> reader(participant, {profile::control_reader, deadline_ns},
+                                            [](const exo_msgs::JointMeasurement&) {});
+  Writer<exo_msgs::JointMeasurement> writer(participant, {profile::control_writer, deadline_ns});
+  ASSERT_TRUE(writer.wait_for_matched(1, match_timeout));
+  ASSERT_TRUE(writer.write(measurement(0)));
+  // Nothing more is written: after 50 ms (25 periods) both ends must have reported misses.
+  std::this_thread::sleep_for(50ms);
+  EXPECT_GT(writer.deadline_misses(), 0u);
+  EXPECT_GT(reader.deadline_misses(), 0u);
+}
+
+}  // namespace
+}  // namespace exo::dds
