@@ -34,6 +34,9 @@ int main(int argc, char** argv) {
     exo::dds::DdsParticipant participant(participant_options);
     exo::dds::Writer<exo_msgs::TorqueCommand> commands(participant, profiles.control_writer);
     exo::dds::Writer<exo_msgs::Reference> references(participant, profiles.monitor_writer);
+    exo::dds::Writer<exo_msgs::TorqueCommand> monitor_copies(
+        participant, exo::dds::EndpointOptions(profiles.monitor_writer, 0, exo::dds::topic::monitor_torque_command));
+    exo_msgs::TorqueCommand last_command;
     exo::NodeCounters counters;
     // The newest measurement index seen directly from the plant: an estimate far behind it means
     // the observer is lagging or gone (counted as stale; the safe-state reaction comes later).
@@ -50,9 +53,13 @@ int main(int argc, char** argv) {
             counters.non_finite_inputs.fetch_add(1, std::memory_order_relaxed);
             return;
           }
-          if ((have_last && e.seq() <= last_seq) || e.seq() + 2 < newest_measurement.load(std::memory_order_relaxed)) {
+          if (have_last && e.seq() == last_seq) {  // a resent sample (lockstep): answer from the cache
+            (void)commands.write(last_command);
+            return;
+          }
+          if ((have_last && e.seq() < last_seq) || e.seq() + 2 < newest_measurement.load(std::memory_order_relaxed)) {
             counters.stale_inputs.fetch_add(1, std::memory_order_relaxed);
-            if (have_last && e.seq() <= last_seq) return;
+            if (have_last && e.seq() < last_seq) return;
           }
           if (have_last && e.seq() > last_seq + 1) {
             counters.lost_samples.fetch_add(e.seq() - last_seq - 1, std::memory_order_relaxed);
@@ -65,6 +72,8 @@ int main(int argc, char** argv) {
           c.controller_receive_ns(received);
           c.controller_publish_ns(exo::rt::now_ns());
           (void)commands.write(c);
+          last_command = c;
+          (void)monitor_copies.write(c);
           (void)references.write(exo::wire::reference(e.seq(), e.t_s(), u.reference));
           counters.samples_processed.fetch_add(1, std::memory_order_relaxed);
           counters.last_seq.store(e.seq(), std::memory_order_relaxed);

@@ -1,5 +1,6 @@
 # The four processes of the distributed run on this host (docs/launch.md):
 #   exo-launch launch/local.yaml [--set scenario=scenarios/noise.yaml] [--set domain_id=7]
+#                                [--set mode=lockstep] [--set run_folder=runs/my-run]
 # The run ends when the monitor (the terminal process) has written its summary and exited; the
 # others are then stopped with SIGINT. ${build_dir} is the folder of exo-launch, where the build
 # puts exo-plant & co (override: --set build_dir=...).
@@ -7,19 +8,21 @@ name: local
 variables:
   scenario: ${launch_dir}/../scenarios/nominal.yaml
   domain_id: 0
+  mode: realtime
+  run_folder: ""   # "" = runs/<scenario>-<mode>-<date-time>
 processes:
   - name: plant
     command: ${build_dir}/exo-plant
-    args: ["${scenario}", "--domain", "${domain_id}"]
+    args: ["${scenario}", "--domain", "${domain_id}", "--mode", "${mode}"]
   - name: observer
     command: ${build_dir}/exo-observer
-    args: ["${scenario}", "--domain", "${domain_id}"]
+    args: ["${scenario}", "--domain", "${domain_id}", "--mode", "${mode}"]
   - name: controller
     command: ${build_dir}/exo-controller
-    args: ["${scenario}", "--domain", "${domain_id}"]
+    args: ["${scenario}", "--domain", "${domain_id}", "--mode", "${mode}"]
   - name: monitor
     command: ${build_dir}/exo-monitor
-    args: ["${scenario}", "--domain", "${domain_id}"]
+    args: ["${scenario}", "--domain", "${domain_id}", "--mode", "${mode}", "--output", "${run_folder}"]
     role: terminal
 shutdown:
   grace_period_s: 5

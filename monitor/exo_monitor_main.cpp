@@ -98,10 +98,12 @@ int main(int argc, char** argv) {
     Mailbox<exo_msgs::TorqueCommand> command_box;
     exo::dds::Reader<exo_msgs::PlantTruth> truths(participant, profiles.monitor_reader,
                                                   [&](const exo_msgs::PlantTruth& t) { truth_box.push(t); });
-    exo::dds::Reader<exo_msgs::StateEstimate> estimates(participant, profiles.monitor_reader,
-                                                        [&](const exo_msgs::StateEstimate& e) { estimate_box.push(e); });
-    exo::dds::Reader<exo_msgs::TorqueCommand> commands(participant, profiles.monitor_reader,
-                                                       [&](const exo_msgs::TorqueCommand& c) { command_box.push(c); });
+    exo::dds::Reader<exo_msgs::StateEstimate> estimates(
+        participant, exo::dds::EndpointOptions(profiles.monitor_reader, 0, exo::dds::topic::monitor_state_estimate),
+        [&](const exo_msgs::StateEstimate& e) { estimate_box.push(e); });
+    exo::dds::Reader<exo_msgs::TorqueCommand> commands(
+        participant, exo::dds::EndpointOptions(profiles.monitor_reader, 0, exo::dds::topic::monitor_torque_command),
+        [&](const exo_msgs::TorqueCommand& c) { command_box.push(c); });
     exo::NodeCounters counters;
     exo::NodePresence presence(participant, "monitor", counters);
 

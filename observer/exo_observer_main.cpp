@@ -33,9 +33,12 @@ int main(int argc, char** argv) {
     participant_options.qos_file = options.qos_file;
     exo::dds::DdsParticipant participant(participant_options);
     exo::dds::Writer<exo_msgs::StateEstimate> estimates(participant, profiles.control_writer);
+    exo::dds::Writer<exo_msgs::StateEstimate> monitor_copies(
+        participant, exo::dds::EndpointOptions(profiles.monitor_writer, 0, exo::dds::topic::monitor_state_estimate));
     exo::NodeCounters counters;
     bool have_last = false;
     std::uint64_t last_seq = 0;
+    exo_msgs::StateEstimate last_estimate;
     exo::dds::Reader<exo_msgs::JointMeasurement> measurements(
         participant, profiles.control_reader, [&](const exo_msgs::JointMeasurement& m) {
           const std::int64_t received = exo::rt::now_ns();
@@ -43,7 +46,11 @@ int main(int argc, char** argv) {
             counters.non_finite_inputs.fetch_add(1, std::memory_order_relaxed);
             return;
           }
-          if (have_last && m.seq() <= last_seq) {
+          if (have_last && m.seq() == last_seq) {  // the plant resent y_k (lockstep): answer from the cache
+            (void)estimates.write(last_estimate);
+            return;
+          }
+          if (have_last && m.seq() < last_seq) {
             counters.stale_inputs.fetch_add(1, std::memory_order_relaxed);
             return;
           }
@@ -57,6 +64,8 @@ int main(int argc, char** argv) {
           e.observer_receive_ns(received);
           e.observer_publish_ns(exo::rt::now_ns());
           (void)estimates.write(e);
+          last_estimate = e;
+          (void)monitor_copies.write(e);
           counters.samples_processed.fetch_add(1, std::memory_order_relaxed);
           counters.last_seq.store(m.seq(), std::memory_order_relaxed);
         });

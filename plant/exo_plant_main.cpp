@@ -103,6 +103,9 @@ int main(int argc, char** argv) {
 
     exo::rt::PeriodicTicker ticker(period_ns, exo::rt::now_ns() + 5'000'000);
     std::uint64_t applied_seq = no_sequence;
+    constexpr std::int64_t resend_after_ns = 20'000'000;
+    std::uint64_t resends = 0;
+    exo_msgs::JointMeasurement last_measurement;
     std::uint64_t misses = 0;
     std::uint64_t k = 0;
     bool peer_lost = false;
@@ -111,14 +114,21 @@ int main(int argc, char** argv) {
       if (exo::rt::stop_requested()) break;
       std::int64_t receive_ns = 0;
       if (lockstep) {
-        // Wait for the command answering sample k−1; a resend is never needed (reliable, KEEP_ALL).
+        // Wait for the command answering sample k−1. The control path is best effort, so a
+        // sample lost on the way is resent after resend_after_ns; the observer and the controller
+        // answer a repeated seq from their cache, so a resend never steps them twice.
         const std::int64_t give_up = exo::rt::now_ns() + timeout_ns.count();
+        std::int64_t resend_at = exo::rt::now_ns() + resend_after_ns;
         ReceivedCommand c;
         while (k > 0) {
           const std::uint32_t seen = latest_command.stores();
           if (latest_command.load(c) && c.seq == k - 1) break;
           if (exo::rt::stop_requested() || exo::rt::now_ns() > give_up) break;
-          latest_command.wait_for_store(seen, 50'000'000);
+          if (!latest_command.wait_for_store(seen, 2'000'000) && exo::rt::now_ns() >= resend_at) {
+            (void)measurements.write(last_measurement);
+            ++resends;
+            resend_at = exo::rt::now_ns() + resend_after_ns;
+          }
         }
         if (k > 0 && c.seq != k - 1) {
           peer_lost = !exo::rt::stop_requested();
@@ -154,6 +164,7 @@ int main(int argc, char** argv) {
       publish_ns[k] = exo::rt::now_ns();
       m.plant_publish_ns(publish_ns[k]);
       (void)measurements.write(m);
+      last_measurement = m;
 
       exo_msgs::PlantTruth t = exo::wire::truth(sample);
       t.deadline_misses(misses);
@@ -176,10 +187,10 @@ int main(int argc, char** argv) {
     const exo::LatencySummary rtt = exo::summarize_latencies_ns(round_trip_ns);
     std::cout << fmt::format(
                      "exo-plant: {} {} samples, deadline misses {} ({:.3f} %), loop round trip p50 {:.1f} µs, p99 {:.1f} "
-                     "µs, max {:.1f} µs (plant clock, {} samples)\n",
+                     "µs, max {:.1f} µs (plant clock, {} samples){}\n",
                      interrupted ? "stopped after" : (peer_lost ? "LOST THE CONTROLLER after" : "finished"), k, misses,
                      k > 0 ? 100.0 * static_cast<double>(misses) / static_cast<double>(k) : 0.0, rtt.p50_us, rtt.p99_us,
-                     rtt.max_us, rtt.samples)
+                     rtt.max_us, rtt.samples, lockstep ? fmt::format(", {} resends", resends) : std::string())
               << std::flush;
     if (peer_lost) {
       std::cerr << "exo-plant: error: no command for sample " << (k - 1) << " within " << options.peer_timeout_s << " s\n";

@@ -17,6 +17,11 @@ inline constexpr char torque_command[] = "exo/torque_command";        ///< contr
 inline constexpr char plant_truth[] = "exo/plant_truth";              ///< plant -> monitor
 inline constexpr char reference[] = "exo/reference";                  ///< controller -> monitor
 inline constexpr char process_status[] = "exo/process_status";        ///< every process -> monitor, launcher
+// The monitor's copies of the control path's samples, written after the control write on a
+// stream with the monitor's QoS (reliable in lockstep, best effort in real time), so the control
+// topics carry only the control path's readers.
+inline constexpr char monitor_state_estimate[] = "exo/monitor/state_estimate";  ///< observer -> monitor
+inline constexpr char monitor_torque_command[] = "exo/monitor/torque_command";  ///< controller -> monitor
 }  // namespace topic
 
 static_assert(std::string_view{topic::joint_measurement}.starts_with(topic_prefix));
@@ -25,6 +30,8 @@ static_assert(std::string_view{topic::torque_command}.starts_with(topic_prefix))
 static_assert(std::string_view{topic::plant_truth}.starts_with(topic_prefix));
 static_assert(std::string_view{topic::reference}.starts_with(topic_prefix));
 static_assert(std::string_view{topic::process_status}.starts_with(topic_prefix));
+static_assert(std::string_view{topic::monitor_state_estimate}.starts_with(topic_prefix));
+static_assert(std::string_view{topic::monitor_torque_command}.starts_with(topic_prefix));
 
 /// Profile names in idl/qos_profiles.xml (docs/dds.md explains each).
 namespace profile {

@@ -47,8 +47,11 @@ rt::RealtimeOptions realtime_options(const NodeOptions& o) {
 }
 
 NodeProfiles profiles_for(RunMode mode) noexcept {
+  // The control path is best effort in both modes (reliable costs ~2.5x the round trip here);
+  // lockstep gets its no-loss guarantee from the plant resending sample k until the command for k
+  // arrives, with the observer and the controller answering a repeated seq from a cache.
   if (mode == RunMode::lockstep) {
-    return {dds::profile::lockstep_writer, dds::profile::lockstep_reader, dds::profile::lockstep_monitor_writer,
+    return {dds::profile::control_writer, dds::profile::control_reader, dds::profile::lockstep_monitor_writer,
             dds::profile::lockstep_monitor_reader};
   }
   return {dds::profile::control_writer, dds::profile::control_reader, dds::profile::monitor_stream_writer,
