@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# The distributed system's benchmark (issue 3): from one run each, the real-time loop latency
+# percentiles and deadline misses at 1 kHz and 10 kHz, next to a bare Fast DDS 3-hop chain with
+# the same QoS, transport and real-time options measured in the same invocation (the floor), as
+# ratios; and lockstep throughput next to exo-sim's. Also the core Google Benchmark figures.
+# Usage: scripts/benchmark.sh [--untuned] [--duration S]    (builds first; ~2 minutes)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+rt_flags=(--fifo 80 --cpus 0 --mlock)
+floor_flags=(--fifo-priority 80 --cpus 0 --lock-memory)
+label="tuned (SCHED_FIFO 80, all on CPU 0, mlockall)"
+duration=10
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --untuned) rt_flags=(); floor_flags=(); label="untuned (default scheduling)"; shift ;;
+    --duration) duration=$2; shift 2 ;;
+    *) echo "usage: $0 [--untuned] [--duration S]" >&2; exit 2 ;;
+  esac
+done
+scripts/setup.sh > /dev/null
+bin=${EXO_BUILD_DIR:-build/release}/bin
+out=$(mktemp -d)
+trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$out"' EXIT
+domain=$((150 + $$ % 50))
+
+# A benchmark scenario: the nominal one at the given rate and duration.
+make_scenario() {  # <rate_hz> <file>
+  local substeps=10
+  printf 'name: bench-%s\ndescription: nominal load, benchmark length\nduration_s: %s\nsample_rate_hz: %s\nplant:\n  substeps: %s\n  step_load: {enabled: true, start_s: 7.0, torque_Nm: [3.0, 2.0]}\nmetrics:\n  windows:\n    - {name: all, start_s: 0.0, end_s: %s}\n' \
+    "$1" "$duration" "$1" "$substeps" "$duration" > "$2"
+}
+
+run_system() {  # <scenario> <mode> <run folder>
+  local args=("$1" --domain "$domain" --mode "$2" "${rt_flags[@]}")
+  "$bin/exo-observer" "${args[@]}" > "$out/observer.log" 2>&1 &
+  "$bin/exo-controller" "${args[@]}" > "$out/controller.log" 2>&1 &
+  "$bin/exo-monitor" "${args[@]}" -o "$3" > "$out/monitor.log" 2>&1 &
+  local monitor=$!
+  "$bin/exo-plant" "${args[@]}" > "$out/plant.log" 2>&1
+  wait "$monitor"
+  wait
+}
+
+floor() {  # <rate>
+  "$bin/exo-dds-floor" --rate-hz "$1" --duration-s "$duration" --domain "$domain" "${floor_flags[@]}" 2>/dev/null | grep '^{"benchmark":"dds_floor"' | tail -1
+}
+
+echo "exo benchmark: $label, $duration s per run, domain $domain"
+for rate in 1000 10000; do
+  make_scenario "$rate" "$out/bench-$rate.yaml"
+  floor "$rate" > "$out/floor-$rate.json"
+  run_system "$out/bench-$rate.yaml" realtime "$out/rt-$rate"
+done
+"$bin/exo-sim" scenarios/nominal.yaml -o "$out/sim" -q
+start=$(date +%s.%N)
+run_system scenarios/nominal.yaml lockstep "$out/lockstep"
+end=$(date +%s.%N)
+
+python3 - "$out" "$start" "$end" <<'PY'
+import json, sys
+out, start, end = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+print(f"\n{'loop round trip (plant clock)':<34}{'p50 µs':>9}{'p90':>9}{'p99':>9}{'p99.9':>9}{'max':>10}{'missed':>10}")
+for rate in (1000, 10000):
+    f = json.load(open(f"{out}/floor-{rate}.json"))
+    s = json.load(open(f"{out}/rt-{rate}/summary.json"))
+    fl = f["loop_us"]
+    sl = s["latency"]["loop_round_trip"]
+    fmiss = f["miss_percent"]
+    smiss = s["plant"]["deadline_miss_percent"]
+    def row(name, p50, p90, p99, p999, mx, miss):
+        print(f"{name:<34}{p50:>9.1f}{p90:>9.1f}{p99:>9.1f}{p999:>9.1f}{mx:>10.1f}{miss:>9.2f}%")
+    row(f"floor, bare 3-hop chain, {rate//1000} kHz", fl["p50"], fl["p90"], fl["p99"], fl["p99.9"], fl["max"], fmiss)
+    row(f"exo system, {rate//1000} kHz", sl["p50_us"], sl["p90_us"], sl["p99_us"], sl["p99_9_us"], sl["max_us"], smiss)
+    print(f"{'  ratio system / floor':<34}{sl['p50_us']/fl['p50']:>9.2f}{sl['p90_us']/fl['p90']:>9.2f}{sl['p99_us']/fl['p99']:>9.2f}"
+          f"{sl['p99_9_us']/fl['p99.9']:>9.2f}{sl['max_us']/fl['max']:>10.2f}")
+sim = json.load(open(f"{out}/sim/summary.json"))
+lock = json.load(open(f"{out}/lockstep/summary.json"))
+sim_rate = sim["samples"] / sim["wall_time_s"]
+lock_rate = lock["samples"] / (end - start)
+print(f"\nlockstep throughput: {lock_rate:,.0f} samples/s over {lock['samples']} samples "
+      f"(wall time incl. start-up {end-start:.2f} s); exo-sim {sim_rate:,.0f} samples/s; ratio {lock_rate/sim_rate:.4f}")
+print(json.dumps({"benchmark": "exo_system", "lockstep_samples_per_s": lock_rate, "sim_samples_per_s": sim_rate}))
+PY
