@@ -3,6 +3,7 @@
 // scenario.yaml) plus latency figures per hop and for the loop, deadline misses and lost samples.
 // A live status line about once a second. Its readers are best-effort in real-time mode, so a slow
 // or stopped monitor loses samples (and says which) but never delays the control path.
+#include <cstring>
 #include <deque>
 #include <iostream>
 #include <mutex>
@@ -84,6 +85,7 @@ int main(int argc, char** argv) {
     exo::rt::install_stop_signal_handlers();
     const bool lockstep = scenario.distributed.mode == exo::RunMode::lockstep;
     const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
+    const exo::rt::RealtimeReport rt_report = exo::rt::apply_realtime_options(exo::realtime_options(options), std::cerr);
     const std::filesystem::path folder =
         exo::make_run_folder(output, scenario.name, lockstep ? "lockstep" : "realtime");
     exo::RunCsvWriter csv(folder / "series.csv", scenario);
@@ -106,6 +108,7 @@ int main(int argc, char** argv) {
         [&](const exo_msgs::TorqueCommand& c) { command_box.push(c); });
     exo::NodeCounters counters;
     exo::NodePresence presence(participant, "monitor", counters);
+    presence.set_realtime_settings(exo::rt::describe(rt_report));
 
     const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
     const auto timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
@@ -208,6 +211,7 @@ int main(int argc, char** argv) {
         const std::uint64_t plant_end = plant ? plant->last_seq() + 1 : n;
         if (joiner.next_seq() >= plant_end || now - *plant_ended_at > std::chrono::duration<double>(drain_s)) {
           joiner.finish(std::min(plant_end, n));
+          interrupted = plant_end < n;  // a plant stopped early (its SIGINT came first) cut the run short
           break;
         }
       }
@@ -236,6 +240,15 @@ int main(int argc, char** argv) {
                           {"late_or_duplicate_samples", joiner.dropped_too_old()},
                           {"overflow_drops", joiner.dropped_overflow()}};
     const std::uint64_t misses = plant_status ? plant_status->deadline_misses() : plant_misses;
+    nlohmann::json realtime;
+    for (const char* peer : {"plant", "observer", "controller"}) {
+      if (const auto s = presence.peers().latest(peer)) {
+        const auto& raw = s->realtime_settings();
+        realtime[peer] = std::string(raw.data(), strnlen(raw.data(), raw.size()));
+      }
+    }
+    realtime["monitor"] = exo::rt::describe(rt_report);
+    summary["realtime_settings"] = realtime;
     summary["plant"] = {{"deadline_misses", misses},
                         {"samples", plant_status ? plant_status->samples_processed() : 0},
                         {"deadline_miss_percent", plant_status && plant_status->samples_processed() > 0

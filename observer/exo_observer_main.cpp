@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
           counters.last_seq.store(m.seq(), std::memory_order_relaxed);
         });
     exo::NodePresence presence(participant, "observer", counters);
+    presence.set_realtime_settings(exo::rt::describe(rt_report));
 
     const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
     const auto timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);

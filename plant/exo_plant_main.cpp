@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
           latest_command.store(r);
         });
     exo::NodePresence presence(participant, "plant", counters);
+    presence.set_realtime_settings(exo::rt::describe(rt_report));
 
     // Start only when every reader matched (best-effort samples before matching are dropped).
     const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);

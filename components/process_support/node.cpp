@@ -107,6 +107,15 @@ void NodePresence::set_state(exo_msgs::ProcessState state) {
   publish();
 }
 
+void NodePresence::set_realtime_settings(const std::string& description) {
+  {
+    std::lock_guard lock(publish_mutex_);
+    realtime_settings_.fill('\0');
+    std::memcpy(realtime_settings_.data(), description.data(), std::min<std::size_t>(description.size(), 63));
+  }
+  publish();
+}
+
 void NodePresence::publish() {
   exo_msgs::ProcessStatus s;
   s.samples_processed(counters_.samples_processed.load());
@@ -122,6 +131,7 @@ void NodePresence::publish() {
   std::memcpy(raw.data(), name_.data(), std::min<std::size_t>(name_.size(), 31));
   s.process_name(raw);
   std::lock_guard lock(publish_mutex_);
+  s.realtime_settings(realtime_settings_);
   (void)writer_.write(s);
 }
 

@@ -3,6 +3,7 @@
 /// real-time options), the status heartbeat it publishes, and the view of its peers' statuses
 /// used to start together and to end together.
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -87,6 +88,8 @@ class NodePresence {
   NodePresence& operator=(const NodePresence&) = delete;
 
   void set_state(exo_msgs::ProcessState state);
+  /// The real-time settings in effect (exo::rt::describe()), reported in every status.
+  void set_realtime_settings(const std::string& description);
   [[nodiscard]] const PeerStatuses& peers() const noexcept { return peers_; }
   /// Waits until every named peer reported RUNNING (or later); false on timeout or stop signal.
   bool wait_for_running(const std::vector<std::string>& names, std::chrono::duration<double> timeout) const;
@@ -103,6 +106,7 @@ class NodePresence {
   dds::Writer<exo_msgs::ProcessStatus> writer_;
   dds::Reader<exo_msgs::ProcessStatus> reader_;
   std::atomic<int> state_{exo_msgs::PROCESS_STARTING};
+  std::array<char, 64> realtime_settings_{};
   std::mutex publish_mutex_;
   std::atomic<bool> stop_{false};
   std::thread heartbeat_;

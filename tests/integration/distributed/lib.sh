@@ -93,7 +93,8 @@ start() {
 
 # start_set TAG SCENARIO DOMAIN MODE DELAY_S ORDER...: the four processes in the given order
 # (plant observer controller monitor), DELAY_S apart; labels TAG-plant etc.; the monitor writes
-# $WORK/TAG-run.
+# $WORK/TAG-run. CONTROL_OPTS (e.g. --fifo 80) go to the plant, the observer and the controller.
+CONTROL_OPTS=()
 start_set() {
   local tag=$1 scenario=$2 domain=$3 mode=$4 delay=$5 first=1 role
   shift 5
@@ -103,7 +104,7 @@ start_set() {
     if [ "$role" = monitor ]; then
       start "$tag-monitor" exo-monitor "$scenario" --domain "$domain" --mode "$mode" -o "$WORK/$tag-run"
     else
-      start "$tag-$role" "exo-$role" "$scenario" --domain "$domain" --mode "$mode"
+      start "$tag-$role" "exo-$role" "$scenario" --domain "$domain" --mode "$mode" ${CONTROL_OPTS[@]+"${CONTROL_OPTS[@]}"}
     fi
   done
 }
@@ -187,4 +188,15 @@ assert sim["scenario"] == mon["scenario"], "resolved scenarios differ"
 assert mon["samples"] == mon["expected_samples"] == sim["samples"], (mon["samples"], sim["samples"])
 assert not mon["interrupted"] and mon["monitor"]["lost_samples"] == 0, mon["monitor"]
 PY
+}
+
+# use_fifo PRIORITY: the control processes run SCHED_FIFO (the tuning docs/dds.md measured best),
+# so the timing checks measure the loop rather than its competition with the monitor and the rest
+# of the host for 2 vCPUs. Exits 77 (ctest: skipped) if the system refuses real-time scheduling.
+use_fifo() {
+  if ! chrt -f "$1" true 2> /dev/null; then
+    echo "SKIP: SCHED_FIFO is refused here (not root / no RT budget); the timing bounds assume it"
+    exit 77
+  fi
+  CONTROL_OPTS=(--fifo "$1")
 }

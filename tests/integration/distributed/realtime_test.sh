@@ -9,6 +9,7 @@ source "$(dirname "$0")/lib.sh"
 d=$(pick_domain "$3")
 DOMAINS+=("$d")
 scenario="$SRC/scenarios/nominal.yaml"
+use_fifo 80
 
 run_sim "$scenario" "$WORK/sim"
 start_set rt "$scenario" "$d" realtime 0 monitor controller observer plant
@@ -26,6 +27,7 @@ print("loop round trip (plant clock, µs): " + ", ".join(
 for hop in ("plant_to_observer", "observer_to_controller", "controller_to_plant"):
     h = rt["latency"][hop]
     print(f"  hop {hop:<23} p50 {h['p50_us']:7.1f}  p99 {h['p99_us']:7.1f}  max {h['max_us']:8.1f} µs")
+print("real-time settings:", rt.get("realtime_settings"))
 plant = rt["plant"]
 print(f"deadline misses: {plant['deadline_misses']} of {plant['samples']} ({plant['deadline_miss_percent']:.2f} %), "
       f"monitor lost {rt['monitor']['lost_samples']} in {len(rt['monitor']['gaps'])} gap(s)")

@@ -1,0 +1,32 @@
+# Multi-process tests of the distributed system (issue 3): real exo-plant, exo-observer,
+# exo-controller and exo-monitor processes over Fast DDS, compared with exo-sim. Each test picks
+# its own domain id (lib.sh: base 21 + the offset given here + pid mod 20), so tests never share
+# one and concurrent ctest runs practically never do.
+if(NOT TARGET exo-plant)
+  return()  # built with -DEXO_BUILD_DDS=OFF: no processes to test
+endif()
+
+set(dist_bin $<TARGET_FILE_DIR:exo-plant>)
+set(dist_dir ${CMAKE_CURRENT_SOURCE_DIR})
+
+function(exo_distributed_test name timeout_s)
+  add_test(NAME integration.distributed.${name} COMMAND ${ARGN})
+  set_tests_properties(integration.distributed.${name} PROPERTIES
+    LABELS integration TIMEOUT ${timeout_s}
+    RESOURCE_LOCK exo_distributed_cpu)  # they measure timing: never two at once within one ctest run
+endfunction()
+
+exo_distributed_test(lockstep_nominal 60
+  ${dist_dir}/lockstep_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/scenarios/nominal.yaml 0)
+exo_distributed_test(lockstep_noise 60
+  ${dist_dir}/lockstep_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/scenarios/noise.yaml 20)
+exo_distributed_test(realtime_nominal_1kHz 75
+  ${dist_dir}/realtime_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 40)
+exo_distributed_test(start_order 90
+  ${dist_dir}/start_order_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 60)
+exo_distributed_test(concurrent_domains 90
+  ${dist_dir}/concurrent_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 80 100)
+exo_distributed_test(sigint 75
+  ${dist_dir}/sigint_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 120 140)
+exo_distributed_test(monitor_pause 75
+  ${dist_dir}/monitor_pause_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 160)
