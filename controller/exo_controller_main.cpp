@@ -84,9 +84,11 @@ int main(int argc, char** argv) {
     const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
     const auto timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
     if (!estimates.wait_for_matched(1, timeout_ns) || !commands.wait_for_matched(1, timeout_ns) ||
-        !measurements.wait_for_matched(1, timeout_ns)) {
+        !measurements.wait_for_matched(1, timeout_ns) ||
+        (!options.no_monitor && !monitor_copies.wait_for_matched(1, timeout_ns))) {
       if (exo::rt::stop_requested()) return 130;
-      std::cerr << "exo-controller: error: exo-observer and exo-plant did not match within " << options.peer_timeout_s
+      std::cerr << "exo-controller: error: exo-observer, exo-plant" << (options.no_monitor ? "" : " and exo-monitor")
+                << " did not match within " << options.peer_timeout_s
                 << " s on domain " << participant.domain_id() << "\n";
       presence.set_state(exo_msgs::PROCESS_FAILED);
       return 3;
@@ -100,6 +102,7 @@ int main(int argc, char** argv) {
     while (!presence.ended("plant") && !exo::rt::wait_for_stop(std::chrono::milliseconds(20))) {
     }
     presence.set_state(exo_msgs::PROCESS_FINISHED);
+    exo::linger_for_monitor(presence);
     std::cout << fmt::format("exo-controller: {} samples, lost {}, stale {}, non-finite {}\n",
                              counters.samples_processed.load(), counters.lost_samples.load(),
                              counters.stale_inputs.load(), counters.non_finite_inputs.load())

@@ -74,16 +74,17 @@ int main(int argc, char** argv) {
   exo::NodeOptions options;
   exo::add_node_options(app, options);
   std::string output;
-  double drain_s = 2.0;
+  double drain_s = -1.0;
   app.add_option("-o,--output", output, "run folder to write (default: runs/<scenario>-<mode>-<date-time>)");
   app.add_option("--drain", drain_s, "seconds to wait for the last samples after the plant finished")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::NonNegativeNumber);  // default: 2 s realtime, 10 s lockstep (nothing may be lost there)
   CLI11_PARSE(app, argc, argv);
 
   try {
     const exo::Scenario scenario = exo::load_node_scenario(options);
     exo::rt::install_stop_signal_handlers();
     const bool lockstep = scenario.distributed.mode == exo::RunMode::lockstep;
+    if (drain_s < 0.0) drain_s = lockstep ? 10.0 : 2.0;
     const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
     const exo::rt::RealtimeReport rt_report = exo::rt::apply_realtime_options(exo::realtime_options(options), std::cerr);
     const std::filesystem::path folder =
@@ -219,6 +220,12 @@ int main(int argc, char** argv) {
     }
     csv.close();
 
+    // The counters in the summary are the peers' final ones: wait (briefly) for their FINISHED status.
+    const auto status_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while (!interrupted && std::chrono::steady_clock::now() < status_deadline &&
+           !(presence.ended("plant") && presence.ended("observer") && presence.ended("controller"))) {
+      if (exo::rt::wait_for_stop(std::chrono::milliseconds(10))) break;
+    }
     const auto plant_status = presence.peers().latest("plant");
     nlohmann::json summary;
     summary["tool"] = "exo-monitor";
@@ -239,7 +246,10 @@ int main(int argc, char** argv) {
                           {"gaps", gaps},
                           {"late_or_duplicate_samples", joiner.dropped_too_old()},
                           {"overflow_drops", joiner.dropped_overflow()}};
-    const std::uint64_t misses = plant_status ? plant_status->deadline_misses() : plant_misses;
+    // The plant's final status is exact; without it, the cumulative count in the last truth logged.
+    const bool plant_final = plant_status && plant_status->state() != exo_msgs::PROCESS_STARTING &&
+                             plant_status->state() != exo_msgs::PROCESS_RUNNING;
+    const std::uint64_t misses = plant_final ? plant_status->deadline_misses() : plant_misses;
     nlohmann::json realtime;
     for (const char* peer : {"plant", "observer", "controller"}) {
       if (const auto s = presence.peers().latest(peer)) {
@@ -249,7 +259,8 @@ int main(int argc, char** argv) {
     }
     realtime["monitor"] = exo::rt::describe(rt_report);
     summary["realtime_settings"] = realtime;
-    summary["plant"] = {{"deadline_misses", misses},
+    summary["plant"] = {{"final_status", plant_final},
+                        {"deadline_misses", misses},
                         {"samples", plant_status ? plant_status->samples_processed() : 0},
                         {"deadline_miss_percent", plant_status && plant_status->samples_processed() > 0
                                                       ? 100.0 * static_cast<double>(misses) /

@@ -39,9 +39,8 @@ int main(int argc, char** argv) {
                "Publishes joint measurements and the plant truth, applies torque commands (zero-order hold)."};
   exo::NodeOptions options;
   exo::add_node_options(app, options);
-  bool no_monitor = false;
-  app.add_flag("--no-monitor", no_monitor, "start without waiting for exo-monitor");
   CLI11_PARSE(app, argc, argv);
+  const bool no_monitor = options.no_monitor;
 
   try {
     const exo::Scenario scenario = exo::load_node_scenario(options);
@@ -180,10 +179,7 @@ int main(int argc, char** argv) {
     const bool interrupted = k < n && !peer_lost;
     presence.set_state(peer_lost ? exo_msgs::PROCESS_FAILED : exo_msgs::PROCESS_FINISHED);
     // Keep the writers alive until the monitor has its data (reliable resends in lockstep).
-    const auto linger_until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    while (!no_monitor && !interrupted && !presence.ended("monitor") && std::chrono::steady_clock::now() < linger_until &&
-           !exo::rt::wait_for_stop(std::chrono::milliseconds(20))) {
-    }
+    if (!no_monitor && !interrupted) exo::linger_for_monitor(presence);
 
     const exo::LatencySummary rtt = exo::summarize_latencies_ns(round_trip_ns);
     std::cout << fmt::format(

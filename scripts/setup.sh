@@ -10,7 +10,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev libfftw3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen
-  python3 python3-numpy python3-matplotlib procps iproute2
+  python3 python3-numpy python3-matplotlib python3-yaml procps iproute2
 )
 
 missing=()

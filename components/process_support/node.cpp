@@ -28,6 +28,7 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
   app.add_option("--cpus", o.cpu_list, "CPUs to pin to, e.g. 0 or 0,2-3");
   app.add_flag("--mlock", o.lock_memory, "lock all memory (mlockall) after start-up");
   app.add_flag("--dma-latency-zero", o.dma_latency_zero, "hold /dev/cpu_dma_latency at 0 (CPUs stay out of deep idle)");
+  app.add_flag("--no-monitor", o.no_monitor, "run without exo-monitor: do not wait for it (give it to every process)");
 }
 
 Scenario load_node_scenario(const NodeOptions& o) {
@@ -163,6 +164,14 @@ bool NodePresence::wait_for_running(const std::vector<std::string>& names, std::
 bool NodePresence::ended(const std::string& name) const {
   const auto st = peers_.state(name);
   return st.has_value() && (*st == exo_msgs::PROCESS_FINISHED || *st == exo_msgs::PROCESS_FAILED);
+}
+
+void linger_for_monitor(const NodePresence& presence, std::chrono::duration<double> limit) {
+  if (!presence.peers().state("monitor")) return;
+  const auto until = std::chrono::steady_clock::now() + limit;
+  while (!presence.ended("monitor") && std::chrono::steady_clock::now() < until &&
+         !rt::wait_for_stop(std::chrono::milliseconds(20))) {
+  }
 }
 
 LatencySummary summarize_latencies_ns(std::vector<std::int64_t> v) {

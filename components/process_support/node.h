@@ -36,6 +36,7 @@ struct NodeOptions {
   std::string cpu_list;
   bool lock_memory = false;
   bool dma_latency_zero = false;
+  bool no_monitor = false;  ///< run without exo-monitor (no waiting for it, nothing logged)
 };
 
 /// Adds the shared options to a CLI11 app.
@@ -111,6 +112,11 @@ class NodePresence {
   std::atomic<bool> stop_{false};
   std::thread heartbeat_;
 };
+
+/// After the run: keeps this process's writers alive until the monitor (if one is there) has ended,
+/// at most `limit`, so reliable samples still in flight to it are delivered (lockstep logs must be
+/// complete). Returns at once on a stop signal.
+void linger_for_monitor(const NodePresence& presence, std::chrono::duration<double> limit = std::chrono::seconds(10));
 
 /// Percentiles of a latency sample in µs: p50, p90, p99, p99.9, max (nearest-rank).
 struct LatencySummary {

@@ -1,0 +1,1 @@
+"""exo-report's modules: settings, runs, figures, tables, document, compose, physics, cli."""

@@ -78,7 +78,7 @@ def log(message):
 
 
 def make_runs(args, bindir, out, selected):
-    """Runs the scenarios; returns ({name: folder}, failures, run seconds)."""
+    """Runs the scenarios; returns ({name: folder}, failures, retry notes, run seconds)."""
     exo_sim = bindir / "exo-sim"
     require(exo_sim)
     if not args.in_process:
@@ -88,7 +88,7 @@ def make_runs(args, bindir, out, selected):
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     domains = runs.DomainPicker(args.domain_base)
-    folders, failures = {}, []
+    folders, failures, retries = {}, [], []
     t0 = time.monotonic()
     for name, path in files.items():
         scenario = runs.resolved_scenario(exo_sim, path)
@@ -97,8 +97,9 @@ def make_runs(args, bindir, out, selected):
             path = out / "scenarios" / f"{name}.yaml"
             runs.write_scenario(scenario, path)
         folder = runs_dir / name
-        if folder.exists():
-            shutil.rmtree(folder)  # this report's own previous run of the scenario
+        for previous in (folder, runs_dir / f"{name}.attempt-1"):
+            if previous.exists():
+                shutil.rmtree(previous)  # this report's own previous run of the scenario
         logfile = runs_dir / f"{name}.log"
         start = time.monotonic()
         try:
@@ -107,14 +108,30 @@ def make_runs(args, bindir, out, selected):
                 how = "exo-sim"
             else:
                 domain = domains.pick()
-                runs.run_distributed(bindir, args.launch, path, folder, logfile, scenario, domain)
+                try:
+                    runs.run_distributed(bindir, args.launch, path, folder, logfile, scenario, domain)
+                except (runs.RunStalled, runs.RunIncomplete, runs.RunFailed) as first:
+                    # Once, on a fresh domain; the first attempt's log and folder are kept and reported.
+                    kept = runs_dir / f"{name}.attempt-1"
+                    if kept.exists():
+                        shutil.rmtree(kept)
+                    kept.mkdir()
+                    logfile.replace(kept / logfile.name)
+                    if folder.exists():
+                        folder.replace(kept / "run")
+                    message = str(first).replace(str(logfile), str(kept / logfile.name))
+                    retries.append(f"{name}: first distributed attempt (domain {domain}) {message}; kept in "
+                                   f"runs/{kept.name}; retried once")
+                    log(f"{name}: {message}; retrying once")
+                    domain = domains.pick()
+                    runs.run_distributed(bindir, args.launch, path, folder, logfile, scenario, domain)
                 how = f"distributed lockstep, domain {domain}"
             folders[name] = folder
             log(f"{name}: {how}, {time.monotonic() - start:.1f} s")
         except runs.RunError as e:
             failures.append(f"{name}: {e}")
             log(f"{name}: FAILED: {e}")
-    return folders, failures, time.monotonic() - t0
+    return folders, failures, retries, time.monotonic() - t0
 
 
 def main(argv=None):
@@ -151,7 +168,8 @@ def main(argv=None):
             if not folders:
                 raise runs.RunError(f"{args.from_dir}: no run folder (with summary.json) found")
         else:
-            folders, failures, run_time = make_runs(args, bindir, out, selected)
+            folders, failures, retries, run_time = make_runs(args, bindir, out, selected)
+            notes += retries
     except runs.RunError as e:
         print(f"exo-report: {e}", file=sys.stderr)
         return 2
@@ -182,7 +200,7 @@ def main(argv=None):
     blocks = compose.Composer(loaded, made, info).compose()
     (out / "report.md").write_text(document.to_markdown(blocks), encoding="utf-8")
     (out / "report.html").write_text(document.to_html(blocks, "exo: the paper's Section 6 reproduced"), encoding="utf-8")
-    extra = {"mode": mode, "short": args.short,
+    extra = {"mode": mode, "short": args.short, "notes": notes,
              "runs": {n: str(Path(f).resolve()) for n, f in folders.items()},
              "failures": failures}
     (out / "tables.json").write_text(document.tables_json(blocks, extra), encoding="utf-8")

@@ -88,10 +88,11 @@ class Composer:
         for note in i.get("notes", []):
             self.add(Paragraph(f"Note: {note}"))
         missing = [s.file_name for s in figures.FIGURES if s.file_name not in self.figure_files]
-        if missing:
-            reason = "figures were not requested (--no-figures)" if i.get("no_figures") else \
-                "their scenarios were not run or have no series.csv"
-            self.add(Paragraph(f"Figures not made ({reason}): {', '.join(missing)}."))
+        if i.get("no_figures"):
+            self.add(Paragraph("Figures not drawn (--no-figures)."))
+        elif missing:
+            self.add(Paragraph("Figures not made (their scenarios were not run or have no series.csv): "
+                               f"{', '.join(missing)}."))
 
     def nominal(self):
         if not self.has("nominal"):

@@ -23,6 +23,38 @@ class RunError(RuntimeError):
     pass
 
 
+class RunStalled(RunError):
+    """A distributed lockstep run whose monitor reported no progress for STALL_S."""
+
+
+class RunFailed(RunError):
+    """exo-launch reported a failed process (e.g. one that had to be killed at the end)."""
+
+
+class RunIncomplete(RunError):
+    """A distributed run that ended without every sample logged (e.g. the monitor joined late)."""
+
+
+# The monitor prints "exo-monitor: t <seconds> s | ..." about once a second while it logs.
+MONITOR_PROGRESS = re.compile(r"exo-monitor: t +([0-9.]+) s \|")
+# Lockstep runs on this loaded machine were seen pausing up to ~40 s and recovering, and once
+# hanging for good (docs/report.md); a pause longer than this counts as a hang.
+STALL_S = 60.0
+
+
+def monitor_progress(log_path):
+    """The last simulated time the monitor reported in the log, or None."""
+    try:
+        with open(log_path, "rb") as f:
+            f.seek(0, os.SEEK_END)
+            f.seek(max(0, f.tell() - 8192))
+            tail = f.read().decode("utf-8", "replace")
+    except OSError:
+        return None
+    found = MONITOR_PROGRESS.findall(tail)
+    return float(found[-1]) if found else None
+
+
 def scenario_files(scenarios_dir, selected=None):
     """{name: path} of scenarios_dir/*.yaml in the paper's order, or of the selected names."""
     available = {p.stem: p for p in sorted(Path(scenarios_dir).glob("*.yaml"))}
@@ -100,29 +132,49 @@ def write_scenario(scenario, path):
 # --- running ------------------------------------------------------------------------------------
 
 def _timeout_s(scenario):
-    # Generous: lockstep through DDS runs at ~3000 samples/s on this machine; allow 500/s.
+    # Lockstep through DDS runs at 1500-4500 samples/s on this machine (measured, loaded and idle);
+    # below 1000/s a run is crawling on resends and is better stopped and retried.
     samples = scenario["duration_s"] * scenario["sample_rate_hz"]
-    return 60.0 + samples / 500.0
+    return 60.0 + samples / 1000.0
 
 
-def _run(command, log_path, timeout_s):
-    """Runs command with output to log_path; on timeout SIGINT (exo-launch then stops its children),
-    then SIGKILL after 15 s. Only the process started here is signalled."""
+def _stop(proc):
+    """SIGINT (exo-launch then stops its children), SIGKILL after 15 s; only this process."""
+    proc.send_signal(signal.SIGINT)
+    try:
+        proc.wait(timeout=15)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
+def _run(command, log_path, timeout_s, watch_progress=False):
+    """Runs command with output to log_path. Stops it after timeout_s, or (watch_progress) when the
+    monitor's reported time has not advanced for STALL_S."""
     with open(log_path, "w", encoding="utf-8") as log:
         log.write("$ " + " ".join(str(c) for c in command) + "\n")
         log.flush()
         proc = subprocess.Popen([str(c) for c in command], stdout=log, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL)
-        try:
-            return proc.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            proc.send_signal(signal.SIGINT)
+        start = time.monotonic()
+        last_progress, last_change = None, start
+        while True:
             try:
-                proc.wait(timeout=15)
+                return proc.wait(timeout=1.0)
             except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
-            raise RunError(f"{command[0]} did not finish within {timeout_s:.0f} s (log: {log_path})")
+                pass
+            now = time.monotonic()
+            if now - start > timeout_s:
+                _stop(proc)
+                raise RunStalled(f"{Path(command[0]).name} did not finish within {timeout_s:.0f} s (log: {log_path})")
+            if watch_progress:
+                progress = monitor_progress(log_path)
+                if progress != last_progress:
+                    last_progress, last_change = progress, now
+                elif progress is not None and now - last_change > STALL_S:
+                    _stop(proc)
+                    raise RunStalled(f"lockstep stalled: the monitor stayed at t = {progress:g} s for "
+                                     f"{STALL_S:g} s (log: {log_path})")
 
 
 def run_in_process(bin_dir, scenario_path, run_folder, log_path, scenario):
@@ -168,14 +220,17 @@ def run_distributed(bin_dir, launch_file, scenario_path, run_folder, log_path, s
     command = [Path(bin_dir) / "exo-launch", launch_file, "--color", "never",
                "--set", f"scenario={Path(scenario_path).resolve()}", "--set", "mode=lockstep",
                "--set", f"domain_id={domain_id}", "--set", f"run_folder={Path(run_folder).resolve()}"]
-    rc = _run(command, log_path, _timeout_s(scenario))
+    rc = _run(command, log_path, _timeout_s(scenario), watch_progress=True)
     if rc != 0:
-        raise RunError(f"exo-launch exited with {rc} (log: {log_path})")
+        raise RunFailed(f"exo-launch exited with {rc} (log: {log_path})")
     summary = load_summary(run_folder)
     if summary.get("interrupted") or summary.get("samples") != summary.get("expected_samples") \
             or summary.get("monitor", {}).get("lost_samples", 0) != 0:
-        raise RunError(f"{run_folder}: incomplete distributed run: {summary.get('samples')} of "
-                       f"{summary.get('expected_samples')} samples, monitor {summary.get('monitor')}")
+        monitor = summary.get("monitor", {})
+        gaps = ", ".join(f"{g['last_seq'] - g['first_seq'] + 1} from k = {g['first_seq']}"
+                         for g in monitor.get("gaps", [])[:4])
+        raise RunIncomplete(f"incomplete: {summary.get('samples')} of {summary.get('expected_samples')} samples "
+                            f"logged, {monitor.get('lost_samples')} lost (gaps: {gaps or 'none'})")
 
 
 # --- reading ------------------------------------------------------------------------------------
@@ -194,6 +249,8 @@ def find_run_folders(runs_dir):
     candidates = list(root.glob("summary.json")) + list(root.glob("*/summary.json")) + \
         list(root.glob("*/*/summary.json"))
     for summary_path in sorted(candidates):
+        if any(part.endswith(".attempt-1") for part in summary_path.parts):
+            continue  # a failed first attempt kept by exo-report
         try:
             name = load_summary(summary_path.parent)["scenario"]["name"]
         except (OSError, ValueError, KeyError) as e:

@@ -2,3 +2,4 @@
 add_subdirectory(simulator)
 add_subdirectory(launcher)
 add_subdirectory(distributed)
+add_subdirectory(report)

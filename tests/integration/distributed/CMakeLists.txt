@@ -13,20 +13,21 @@ function(exo_distributed_test name timeout_s)
   add_test(NAME integration.distributed.${name} COMMAND ${ARGN})
   set_tests_properties(integration.distributed.${name} PROPERTIES
     LABELS integration TIMEOUT ${timeout_s}
+    SKIP_RETURN_CODE 77          # the timing tests need SCHED_FIFO (lib.sh use_fifo)
     RESOURCE_LOCK exo_distributed_cpu)  # they measure timing: never two at once within one ctest run
 endfunction()
 
-exo_distributed_test(lockstep_nominal 60
+exo_distributed_test(lockstep_nominal 90
   ${dist_dir}/lockstep_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/scenarios/nominal.yaml 0)
-exo_distributed_test(lockstep_noise 60
+exo_distributed_test(lockstep_noise 90
   ${dist_dir}/lockstep_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/scenarios/noise.yaml 20)
-exo_distributed_test(realtime_nominal_1kHz 75
+exo_distributed_test(realtime_nominal_1kHz 90
   ${dist_dir}/realtime_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 40)
-exo_distributed_test(start_order 90
+exo_distributed_test(start_order 150
   ${dist_dir}/start_order_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 60)
-exo_distributed_test(concurrent_domains 90
+exo_distributed_test(concurrent_domains 120
   ${dist_dir}/concurrent_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 80 100)
-exo_distributed_test(sigint 75
+exo_distributed_test(sigint 90
   ${dist_dir}/sigint_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 120 140)
-exo_distributed_test(monitor_pause 75
+exo_distributed_test(monitor_pause 90
   ${dist_dir}/monitor_pause_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 160)

@@ -18,8 +18,8 @@ start_set b "$SRC/scenarios/noise.yaml" "$db" lockstep 0 monitor controller obse
 wait_for_line "$WORK/a-plant.log" "exo-plant: running" 40
 wait_for_line "$WORK/b-plant.log" "exo-plant: running" 40
 snapshot_shm "${PID[@]}"
-wait_set a 90 0
-wait_set b 90 0
+wait_set a 60 0
+wait_set b 30 0
 grep -h "exo-monitor: .*samples logged" "$WORK"/a-monitor.log "$WORK"/b-monitor.log
 same_as_sim "$WORK/sim-nominal" "$WORK/a-run"
 same_as_sim "$WORK/sim-noise" "$WORK/b-run"

@@ -29,22 +29,23 @@ fail() {
 }
 
 cleanup() {
-  local rc=$? label pid
+  local rc=$? label pid leftovers=()
   trap - EXIT INT TERM
-  # Stop whatever is still running: resume paused ones, then SIGTERM, then SIGKILL after 3 s.
+  # Stop what is still running (never a pid already reaped: it may have been reused): resume
+  # paused ones, SIGTERM, then SIGKILL after 3 s.
   for label in "${!PID[@]}"; do
     pid=${PID[$label]}
-    if [ -z "${RC[$label]:-}" ] && kill -0 "$pid" 2> /dev/null; then
+    if [ -z "${RC[$label]:-}" ] && running "$pid"; then
       echo "cleanup: stopping leftover $label (pid $pid)" >&2
       kill -CONT "$pid" 2> /dev/null || true
       kill -TERM "$pid" 2> /dev/null || true
+      leftovers+=("$pid")
     fi
   done
   local deadline=$((SECONDS + 3))
-  for label in "${!PID[@]}"; do
-    pid=${PID[$label]}
-    while kill -0 "$pid" 2> /dev/null && ! is_zombie "$pid" && [ $SECONDS -lt $deadline ]; do sleep 0.1; done
-    kill -KILL "$pid" 2> /dev/null || true
+  for pid in ${leftovers[@]+"${leftovers[@]}"}; do
+    while running "$pid" && [ $SECONDS -lt $deadline ]; do sleep 0.1; done
+    running "$pid" && kill -KILL "$pid" 2> /dev/null
     wait "$pid" 2> /dev/null || true
   done
   # Stale files of this test only (its domains' ports, its pids' pools, what its processes mapped).
@@ -54,7 +55,11 @@ cleanup() {
       awk '$2 == "unused" {print $3}')
     for f in $stale; do rm -f "/dev/shm/$f"; done
   fi
-  if [ $rc -eq 0 ] && [ -z "${KEEP_WORK:-}" ]; then rm -rf "$WORK"; else echo "work folder kept: $WORK" >&2; fi
+  if { [ $rc -eq 0 ] || [ $rc -eq 77 ]; } && [ -z "${KEEP_WORK:-}" ]; then
+    rm -rf "$WORK"
+  else
+    echo "work folder kept: $WORK" >&2
+  fi
   exit $rc
 }
 trap cleanup EXIT
@@ -199,4 +204,10 @@ use_fifo() {
     exit 77
   fi
   CONTROL_OPTS=(--fifo "$1")
+}
+
+# plant_misses LOG: "SAMPLES MISSES" from the plant's own end line (authoritative: summary.json's
+# "plant" block is the plant's last status the monitor had, which can be a heartbeat ~1 s old).
+plant_misses() {
+  sed -n 's/^.*exo-plant: \(finished\|stopped after\) \([0-9]*\) samples, deadline misses \([0-9]*\).*$/\2 \3/p' "$1"
 }

@@ -12,9 +12,9 @@ name=$(basename "$scenario" .yaml)
 run_sim "$scenario" "$WORK/sim"
 t0=$(date +%s.%N)
 start_set ls "$scenario" "$d" lockstep 0 monitor controller observer plant
-wait_for_line "$WORK/ls-plant.log" "exo-plant: running" 40
+wait_for_line "$WORK/ls-plant.log" "exo-plant: running" 30
 snapshot_shm "${PID[@]}"
-wait_set ls 60 0
+wait_set ls 45 0
 t1=$(date +%s.%N)
 expect_run_folder "$WORK/ls-run"
 same_as_sim "$WORK/sim" "$WORK/ls-run"

@@ -2,6 +2,8 @@
 # A monitor stopped with SIGSTOP for 2 s during a realtime run does not delay the control path:
 # the plant's deadline misses are not worse than in the same run unpaused (run first, in this
 # test) beyond the run-to-run spread; and the monitor, once resumed, reports the gap it missed.
+# The control processes run at SCHED_FIFO 80 (as in realtime_test.sh), which keeps the spread of
+# the miss count between runs small enough to see a blocked control path.
 # Usage: monitor_pause_test.sh <bin-dir> <source-dir> <domain-offset>
 BIN=$1 SRC=$2
 source "$(dirname "$0")/lib.sh"
@@ -10,6 +12,7 @@ DOMAINS+=("$d")
 scenario="$HERE/nominal-10s.yaml"
 pause_at_s=3
 pause_s=2
+use_fifo 80
 
 start_set free "$scenario" "$d" realtime 0 monitor controller observer plant
 wait_for_line "$WORK/free-plant.log" "exo-plant: running" 40
@@ -21,34 +24,52 @@ wait_for_line "$WORK/paused-plant.log" "exo-plant: running" 40
 snapshot_shm "${PID[paused-plant]}" "${PID[paused-observer]}" "${PID[paused-controller]}" "${PID[paused-monitor]}"
 sleep "$pause_at_s"
 log "SIGSTOP to the monitor for $pause_s s"
+stop_ns=$(date +%s%N)
 kill -STOP "${PID[paused-monitor]}"
 sleep "$pause_s"
 kill -CONT "${PID[paused-monitor]}"
+cont_ns=$(date +%s%N)
 log "SIGCONT"
 wait_set paused 30 0
 grep -h "exo-plant: finished" "$WORK/free-plant.log" "$WORK/paused-plant.log"
-python3 - "$WORK/free-run/summary.json" "$WORK/paused-run/summary.json" "$pause_s" <<'PY' || fail "monitor pause"
+python3 - "$WORK/free-run/summary.json" "$WORK/paused-run/summary.json" "$(((cont_ns - stop_ns) / 1000))" \
+  $(plant_misses "$WORK/free-plant.log") $(plant_misses "$WORK/paused-plant.log") <<'PY' || fail "monitor pause"
 import json, sys
 free, paused = (json.load(open(p)) for p in sys.argv[1:3])
-pause_s = float(sys.argv[3])
-fs = paused["scenario"]["sample_rate_hz"]
+pause_s = float(sys.argv[3]) * 1e-6  # as the test timed it (kill -STOP .. kill -CONT)
+free_samples, free_misses, paused_samples, paused_misses = (int(x) for x in sys.argv[4:8])
+n = paused["expected_samples"]
 for name, s in (("unpaused", free), ("paused", paused)):
     loop = s["latency"]["loop_round_trip"]
-    print(f"{name:>8}: deadline misses {s['plant']['deadline_misses']} ({s['plant']['deadline_miss_percent']:.2f} %), "
+    m = free_misses if s is free else paused_misses
+    print(f"{name:>8}: deadline misses {m} ({100 * m / n:.2f} %; summary.json {s['plant']['deadline_misses']}), "
           f"loop p50 {loop['p50_us']:.0f} p99 {loop['p99_us']:.0f} max {loop['max_us']:.0f} µs, "
           f"monitor lost {s['monitor']['lost_samples']}, gaps {[(g['first_seq'], round(g['duration_s'], 3)) for g in s['monitor']['gaps']]}")
-n = paused["plant"]["samples"]
-assert n == free["plant"]["samples"] == paused["expected_samples"], "a run did not complete"
+assert free_samples == paused_samples == n, "a run did not complete"
 # If the control path waited for the stopped monitor, the plant would miss every period of the
-# pause (2000). Without that, the two runs differ only by host noise: BOUND_MISS_FRACTION below.
-BOUND_MISS_FRACTION = 1.0
-extra = paused["plant"]["deadline_misses"] - free["plant"]["deadline_misses"]
-assert extra <= BOUND_MISS_FRACTION * n, f"the paused run missed {extra} more periods than the unpaused one"
-# The monitor resumed and reports the gap: the longest one is the pause.
+# pause (~2000). It does not, so the two runs differ by host noise only: with the control processes
+# at SCHED_FIFO, 10 s runs here missed 94-322 periods (host stalls of 5-80 ms, docs/dds.md; other
+# builds running), and back-to-back runs differed by -147..+35; 250 (2.5 % of the periods) allows that and is an eighth of the effect
+# of a blocked control path.
+extra = paused_misses - free_misses
+print(f"paused - unpaused deadline misses: {extra:+d} (bound +250)")
+assert extra <= 250, f"the paused run missed {extra} more periods than the unpaused one"
+# The monitor resumed and reports the gap: its longest gap is the pause. What the monitor never
+# got is what was published while it was stopped, less what its SHM port queue and reader
+# histories held for it (delivered after SIGCONT; measured 0-0.22 s worth, the queue's capacity is
+# 4096 messages / 4 streams = 1024 samples): the gap lies in [pause - 0.5 s, pause + 0.1 s], the
+# 0.1 s for the signals' and the monitor's wake-up latency.
 gaps = paused["monitor"]["gaps"]
 assert gaps, "the paused monitor reports no gap"
 g = max(gaps, key=lambda g: g["duration_s"])
-print(f"longest gap: k {g['first_seq']}..{g['last_seq']} ({g['duration_s']:.3f} s from t = {g['start_s']:.3f} s), "
-      f"lost {paused['monitor']['lost_samples']} samples in {len(gaps)} gap(s)")
+lost = paused["monitor"]["lost_samples"]
+print(f"pause {pause_s:.3f} s; longest gap: k {g['first_seq']}..{g['last_seq']} ({g['duration_s']:.3f} s from t = "
+      f"{g['start_s']:.3f} s), lost {lost} samples in {len(gaps)} gap(s)")
+assert pause_s - 0.5 <= g["duration_s"] <= pause_s + 0.1, f"gap of {g['duration_s']:.3f} s for a {pause_s:.3f} s pause"
+gap_samples = g["last_seq"] - g["first_seq"] + 1
+assert gap_samples <= lost, (gap_samples, lost)
+assert paused["samples"] + lost == n, "rows + lost samples do not add up to the run"
+# The monitor was logging again after the pause: rows after the gap up to the end.
+assert g["last_seq"] + 1 < n - 1000, "no samples logged after the pause"
 PY
 check_shm 0

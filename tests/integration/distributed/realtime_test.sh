@@ -2,7 +2,9 @@
 # Realtime at 1 kHz, the full 20 s nominal run through the four processes: the error metrics stay
 # within a stated tolerance of the lockstep run's (= exo-sim's, bit for bit: lockstep_* tests),
 # both satisfy the physics bound on the settled tracking error, and the loop latency percentiles
-# and deadline misses are reported, misses below a justified bound.
+# and deadline misses are reported, misses below a justified bound. The plant, the observer and the
+# controller run at SCHED_FIFO 80 (the monitor does not): with default scheduling they share the
+# 2 vCPUs with the monitor and this host's other work and miss ~10 % of periods (measured 4-13 %).
 # Usage: realtime_test.sh <bin-dir> <source-dir> <domain-offset>
 BIN=$1 SRC=$2
 source "$(dirname "$0")/lib.sh"
@@ -12,15 +14,19 @@ scenario="$SRC/scenarios/nominal.yaml"
 use_fifo 80
 
 run_sim "$scenario" "$WORK/sim"
+log "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 start_set rt "$scenario" "$d" realtime 0 monitor controller observer plant
 wait_for_line "$WORK/rt-plant.log" "exo-plant: running" 40
 snapshot_shm "${PID[@]}"
 wait_set rt 40 0
+log "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 expect_run_folder "$WORK/rt-run"
 grep -h "exo-plant: finished\|exo-monitor: .*samples logged\|loop round trip p50" "$WORK"/rt-*.log
-python3 - "$WORK/sim/summary.json" "$WORK/rt-run/summary.json" <<'PY' || fail "realtime metrics"
-import json, sys
+python3 - "$WORK/sim/summary.json" "$WORK/rt-run/summary.json" $(plant_misses "$WORK/rt-plant.log") \
+  "$WORK/rt-run/series.csv" <<'PY' || fail "realtime metrics"
+import csv, json, sys
 lock, rt = (json.load(open(p)) for p in sys.argv[1:3])
+samples, misses = int(sys.argv[3]), int(sys.argv[4])
 loop = rt["latency"]["loop_round_trip"]
 print("loop round trip (plant clock, µs): " + ", ".join(
     f"{k[:-3]} {loop[k]:.0f}" for k in ("p50_us", "p90_us", "p99_us", "p99_9_us", "max_us")) + f" ({loop['samples']} samples)")
@@ -29,25 +35,56 @@ for hop in ("plant_to_observer", "observer_to_controller", "controller_to_plant"
     print(f"  hop {hop:<23} p50 {h['p50_us']:7.1f}  p99 {h['p99_us']:7.1f}  max {h['max_us']:8.1f} µs")
 print("real-time settings:", rt.get("realtime_settings"))
 plant = rt["plant"]
-print(f"deadline misses: {plant['deadline_misses']} of {plant['samples']} ({plant['deadline_miss_percent']:.2f} %), "
-      f"monitor lost {rt['monitor']['lost_samples']} in {len(rt['monitor']['gaps'])} gap(s)")
-
+print(f"deadline misses (plant): {misses} of {samples} ({100 * misses / samples:.2f} %); summary.json: "
+      f"{plant['deadline_misses']} of {plant['samples']}; monitor lost {rt['monitor']['lost_samples']} in "
+      f"{len(rt['monitor']['gaps'])} gap(s)")
+assert samples == 20000, f"the plant ran {samples} samples"
 # Physics bound on the settled tracking error (tests/unit/closed_loop/closed_loop_test.cpp,
 # settled_tracking_bound() for nominal): |x̃| <= (Ts·K·λmax(M⁻¹) + 2·ρ·Ts)/β = 0.0989 rad.
 bound_rad = 0.0989
 failures = []
-print(f"{'settled [2, 20) s':<26}{'lockstep':>12}{'realtime':>12}{'rel. diff':>11}")
+# Misses: the untuned bare 3-hop chain misses ~1.5 % of periods on this VM (docs/dds.md). The full
+# system with the control processes at SCHED_FIFO measured 0.98-2.71 % over 20 s while other
+# engineers compiled on both vCPUs (load average 3-6). 3 % is twice the untuned floor; default
+# scheduling gives ~10 % here, and a loop missing that much is not the one designed (the settled
+# knee error left the physics bound below in 2 of 6 such runs).
+MISS_BOUND_PERCENT = 3.0
+if not 100 * misses / samples < MISS_BOUND_PERCENT:
+    failures.append(f"{misses} deadline misses = {100 * misses / samples:.2f} % >= {MISS_BOUND_PERCENT} %")
+# Tolerance on the settled RMS figures. The SMC chatters at the Nyquist rate (its boundary layer
+# is unstable at 1 kHz, closed_loop_test), so the trajectory is sensitive to any perturbation: a
+# seeded ensemble of exo-sim on nominal with 1 µrad measurement noise (variance 1e-12 rad², seeds
+# 1-10; physically nothing) gives settled RMS relative to the unperturbed (= lockstep) run of hip
+# tracking -15.5..+0.8 %, knee -7.3..+7.7 %, d̂1 error -7.3..+1.8 %, d̂2 -5.0..+4.4 %. A real-time
+# run perturbs more: each miss holds the previous torque for 2·Ts, and a host stall (5-80 ms, a
+# few a minute even under SCHED_FIFO, issue 3) holds it for tens of periods. Measured, SCHED_FIFO,
+# misses 1.0-2.7 %: hip -14..0 %, knee -14..+34 % (the +34 % with a 20 ms stall in the run), d̂1
+# -4..0 %, d̂2 -2..+6 %. Tolerances: 50 % on tracking RMS (1.5x the worst seen), 15 % on the d̂
+# error RMS (2x the ensemble's widest, > 2x the worst seen): the estimate is what must not drift.
+# The max |error| is not compared (one stall dominates it); it is held to the physics bound.
+tolerance = {"tracking_x1_rad": 0.50, "tracking_x3_rad": 0.50, "cascade_d1_Nm": 0.15, "cascade_d2_Nm": 0.15}
+print(f"{'settled [2, 20) s':<26}{'lockstep':>12}{'realtime':>12}{'rel. diff':>11}{'tolerance':>11}")
 for channel, stat in (("tracking_x1_rad", "rms"), ("tracking_x3_rad", "rms"), ("tracking_x1_rad", "max_abs"),
                       ("tracking_x3_rad", "max_abs"), ("cascade_d1_Nm", "rms"), ("cascade_d2_Nm", "rms")):
     a = lock["metrics"]["windows"]["settled"]["channels"][channel][stat]
     b = rt["metrics"]["windows"]["settled"]["channels"][channel][stat]
-    print(f"{channel + ' ' + stat:<26}{a:12.4e}{b:12.4e}{(b - a) / a:+10.1%}")
+    tol = tolerance[channel] if stat == "rms" else None
+    print(f"{channel + ' ' + stat:<26}{a:12.4e}{b:12.4e}{(b - a) / a:+10.1%}" + (f"{tol:>10.0%}" if tol else ""))
+    if tol and abs(b - a) > tol * a:
+        failures.append(f"{channel} settled rms {b:.4e} not within {tol:.0%} of lockstep's {a:.4e}")
 for channel in ("tracking_x1_rad", "tracking_x3_rad"):
     for run, s in (("lockstep", lock), ("realtime", rt)):
         m = s["metrics"]["windows"]["settled"]["channels"][channel]["max_abs"]
         if not m < bound_rad:
             failures.append(f"{run} settled max |{channel}| {m:.4f} >= physics bound {bound_rad}")
 if failures:
+    # Where the worst error was, and the monitor's longest gaps (a host stall shows as one: the
+    # plant then holds one extreme of the chattering torque, ±K, for the whole stall).
+    worst = max(((abs(float(r["x3_rad"]) - float(r["x3_ref_rad"])), float(r["t_s"])) for r in csv.DictReader(
+        open(sys.argv[5])) if float(r["t_s"]) >= 2.0), default=(0, 0))
+    gaps = sorted(rt["monitor"]["gaps"], key=lambda g: -g["duration_s"])[:3]
+    print(f"settled max |knee error| {worst[0]:.4f} rad at t = {worst[1]:.3f} s; longest monitor gaps: "
+          + ", ".join(f"{g['duration_s'] * 1e3:.0f} ms at {g['start_s']:.3f} s" for g in gaps))
     sys.exit("\n".join(failures))
 PY
 check_shm 0

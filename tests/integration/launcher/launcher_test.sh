@@ -64,7 +64,10 @@ expect_no_orphans() {
 wait_ready() {
   local start
   start=$(now_ms)
-  while [ "$(grep -c 'ready' "$WORK/out" 2>/dev/null || true)" -lt "$1" ]; do
+  local n
+  while :; do
+    n=$(grep -c 'ready' "$WORK/out" 2>/dev/null)
+    [ "${n:-0}" -lt "$1" ] || break
     if [ $(( $(now_ms) - start )) -gt 5000 ]; then fail "the processes did not get ready within 5 s"; fi
     sleep 0.05
   done
@@ -277,7 +280,7 @@ case "$CASE" in
     expect_rc 0 "$RC"
     expect_line "$WORK/out" "[plant     ] exo-plant "
     expect_line "$WORK/out" "[monitor   ] exo-monitor "
-    grep -qE '^\[monitor   \] exo-monitor .*nominal\.yaml --domain 7$' "$WORK/out" || fail "monitor args not resolved"
+    grep -qE '^\[monitor   \] exo-monitor .*nominal\.yaml --domain 7 --mode realtime --output ?$' "$WORK/out" || fail "monitor args not resolved"
     run_launch "$local_file" --set "build_dir=$WORK/nonexistent"
     expect_rc 2 "$RC"
     expect_line "$WORK/err" "processes[0].command: '$WORK/nonexistent/exo-plant' does not exist"
