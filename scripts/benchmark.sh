@@ -7,12 +7,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rt_flags=(--fifo 80 --cpus 0 --mlock)
+monitor_flags=(--cpus 1)  # the monitor stays off the control CPU, at normal priority
 floor_flags=(--fifo-priority 80 --cpus 0 --lock-memory)
-label="tuned (SCHED_FIFO 80, all on CPU 0, mlockall)"
+label="tuned (plant, observer, controller at SCHED_FIFO 80 on CPU 0 with mlockall; monitor on CPU 1)"
 duration=10
 while [ $# -gt 0 ]; do
   case "$1" in
-    --untuned) rt_flags=(); floor_flags=(); label="untuned (default scheduling)"; shift ;;
+    --untuned) rt_flags=(); monitor_flags=(); floor_flags=(); label="untuned (default scheduling)"; shift ;;
     --duration) duration=$2; shift 2 ;;
     *) echo "usage: $0 [--untuned] [--duration S]" >&2; exit 2 ;;
   esac
@@ -31,12 +32,12 @@ make_scenario() {  # <rate_hz> <file>
 }
 
 run_system() {  # <scenario> <mode> <run folder>
-  local args=("$1" --domain "$domain" --mode "$2" "${rt_flags[@]}")
-  "$bin/exo-observer" "${args[@]}" > "$out/observer.log" 2>&1 &
-  "$bin/exo-controller" "${args[@]}" > "$out/controller.log" 2>&1 &
-  "$bin/exo-monitor" "${args[@]}" -o "$3" > "$out/monitor.log" 2>&1 &
+  local args=("$1" --domain "$domain" --mode "$2")
+  "$bin/exo-observer" "${args[@]}" "${rt_flags[@]}" > "$out/observer.log" 2>&1 &
+  "$bin/exo-controller" "${args[@]}" "${rt_flags[@]}" > "$out/controller.log" 2>&1 &
+  "$bin/exo-monitor" "${args[@]}" "${monitor_flags[@]}" -o "$3" > "$out/monitor.log" 2>&1 &
   local monitor=$!
-  "$bin/exo-plant" "${args[@]}" > "$out/plant.log" 2>&1
+  "$bin/exo-plant" "${args[@]}" "${rt_flags[@]}" > "$out/plant.log" 2>&1
   wait "$monitor"
   wait
 }
