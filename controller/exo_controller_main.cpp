@@ -29,9 +29,7 @@ int main(int argc, char** argv) {
     const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
     const exo::SlidingModeController controller = exo::make_controller(scenario);
 
-    exo::dds::ParticipantOptions participant_options = exo::dds::ParticipantOptions::named("controller", options.domain_id);
-    participant_options.qos_file = options.qos_file;
-    exo::dds::DdsParticipant participant(participant_options);
+    exo::dds::DdsParticipant participant(exo::participant_options("controller", options));
     exo::dds::Writer<exo_msgs::TorqueCommand> commands(participant, profiles.control_writer);
     exo::dds::Writer<exo_msgs::Reference> references(participant, profiles.monitor_writer);
     exo::dds::Writer<exo_msgs::TorqueCommand> monitor_copies(
@@ -99,15 +97,7 @@ int main(int argc, char** argv) {
                              scenario.controller.k(0), scenario.controller.k(1), scenario.controller.mu,
                              exo::rt::describe(rt_report))
               << std::flush;
-    while (!presence.ended("plant") && !exo::rt::wait_for_stop(std::chrono::milliseconds(20))) {
-    }
-    presence.set_state(exo_msgs::PROCESS_FINISHED);
-    exo::linger_for_monitor(presence);
-    std::cout << fmt::format("exo-controller: {} samples, lost {}, stale {}, non-finite {}\n",
-                             counters.samples_processed.load(), counters.lost_samples.load(),
-                             counters.stale_inputs.load(), counters.non_finite_inputs.load())
-              << std::flush;
-    return exo::rt::stop_requested() ? 130 : 0;
+    return exo::serve_until_plant_ends(presence, counters, "exo-controller");
   } catch (const std::exception& e) {
     std::cerr << "exo-controller: error: " << e.what() << "\n";
     return 2;

@@ -93,9 +93,7 @@ int main(int argc, char** argv) {
     exo::write_file_atomically(folder / "scenario.yaml", exo::scenario_to_yaml(scenario));
     exo::RunMetrics metrics(scenario);
 
-    exo::dds::ParticipantOptions participant_options = exo::dds::ParticipantOptions::named("monitor", options.domain_id);
-    participant_options.qos_file = options.qos_file;
-    exo::dds::DdsParticipant participant(participant_options);
+    exo::dds::DdsParticipant participant(exo::participant_options("monitor", options));
     Mailbox<exo_msgs::PlantTruth> truth_box;
     Mailbox<exo_msgs::StateEstimate> estimate_box;
     Mailbox<exo_msgs::TorqueCommand> command_box;

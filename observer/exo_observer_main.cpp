@@ -29,9 +29,7 @@ int main(int argc, char** argv) {
     const exo::ObserverNode node(scenario);
     exo::ObserverNode::State state = node.initial_state();
 
-    exo::dds::ParticipantOptions participant_options = exo::dds::ParticipantOptions::named("observer", options.domain_id);
-    participant_options.qos_file = options.qos_file;
-    exo::dds::DdsParticipant participant(participant_options);
+    exo::dds::DdsParticipant participant(exo::participant_options("observer", options));
     exo::dds::Writer<exo_msgs::StateEstimate> estimates(participant, profiles.control_writer);
     exo::dds::Writer<exo_msgs::StateEstimate> monitor_copies(
         participant, exo::dds::EndpointOptions(profiles.monitor_writer, 0, exo::dds::topic::monitor_state_estimate));
@@ -89,15 +87,7 @@ int main(int argc, char** argv) {
                              participant.domain_id(), node.runs_cascade() ? "cascade " : "", node.runs_ekf() ? "ekf " : "",
                              exo::to_string(node.feedback_kind()), exo::rt::describe(rt_report))
               << std::flush;
-    while (!presence.ended("plant") && !exo::rt::wait_for_stop(std::chrono::milliseconds(20))) {
-    }
-    presence.set_state(exo_msgs::PROCESS_FINISHED);
-    exo::linger_for_monitor(presence);
-    std::cout << fmt::format("exo-observer: {} samples, lost {}, stale {}, non-finite {}\n",
-                             counters.samples_processed.load(), counters.lost_samples.load(),
-                             counters.stale_inputs.load(), counters.non_finite_inputs.load())
-              << std::flush;
-    return exo::rt::stop_requested() ? 130 : 0;
+    return exo::serve_until_plant_ends(presence, counters, "exo-observer");
   } catch (const std::exception& e) {
     std::cerr << "exo-observer: error: " << e.what() << "\n";
     return 2;

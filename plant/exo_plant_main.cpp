@@ -49,9 +49,7 @@ int main(int argc, char** argv) {
     const bool lockstep = scenario.distributed.mode == exo::RunMode::lockstep;
     const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
 
-    exo::dds::ParticipantOptions participant_options = exo::dds::ParticipantOptions::named("plant", options.domain_id);
-    participant_options.qos_file = options.qos_file;
-    exo::dds::DdsParticipant participant(participant_options);
+    exo::dds::DdsParticipant participant(exo::participant_options("plant", options));
     exo::dds::Writer<exo_msgs::JointMeasurement> measurements(participant, profiles.control_writer);
     exo::dds::Writer<exo_msgs::PlantTruth> truths(participant, profiles.monitor_writer);
     exo::NodeCounters counters;

@@ -47,6 +47,12 @@ rt::RealtimeOptions realtime_options(const NodeOptions& o) {
   return r;
 }
 
+dds::ParticipantOptions participant_options(const std::string& name, const NodeOptions& o) {
+  dds::ParticipantOptions p = dds::ParticipantOptions::named(name, o.domain_id);
+  p.qos_file = o.qos_file;
+  return p;
+}
+
 NodeProfiles profiles_for(RunMode mode) noexcept {
   // The control path is best effort in both modes (reliable costs ~2.5x the round trip here);
   // lockstep gets its no-loss guarantee from the plant resending sample k until the command for k
@@ -172,6 +178,18 @@ void linger_for_monitor(const NodePresence& presence, std::chrono::duration<doub
   while (!presence.ended("monitor") && std::chrono::steady_clock::now() < until &&
          !rt::wait_for_stop(std::chrono::milliseconds(20))) {
   }
+}
+
+int serve_until_plant_ends(NodePresence& presence, const NodeCounters& counters, const std::string& program) {
+  while (!presence.ended("plant") && !rt::wait_for_stop(std::chrono::milliseconds(20))) {
+  }
+  presence.set_state(exo_msgs::PROCESS_FINISHED);
+  linger_for_monitor(presence);
+  std::cout << program << ": " << counters.samples_processed.load() << " samples, lost " << counters.lost_samples.load()
+            << ", stale " << counters.stale_inputs.load() << ", non-finite " << counters.non_finite_inputs.load()
+            << "\n"
+            << std::flush;
+  return rt::stop_requested() ? 130 : 0;
 }
 
 LatencySummary summarize_latencies_ns(std::vector<std::int64_t> v) {

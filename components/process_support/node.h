@@ -44,6 +44,8 @@ void add_node_options(CLI::App& app, NodeOptions& options);
 /// Loads the scenario and applies --mode. Throws ScenarioError / std::invalid_argument naming what is wrong.
 Scenario load_node_scenario(const NodeOptions& options);
 rt::RealtimeOptions realtime_options(const NodeOptions& options);
+/// The participant settings of process `name` from its command line (domain, QoS file).
+dds::ParticipantOptions participant_options(const std::string& name, const NodeOptions& options);
 /// The QoS profile names of the control path and the monitor streams for a run mode.
 struct NodeProfiles {
   const char* control_writer;
@@ -117,6 +119,11 @@ class NodePresence {
 /// at most `limit`, so reliable samples still in flight to it are delivered (lockstep logs must be
 /// complete). Returns at once on a stop signal.
 void linger_for_monitor(const NodePresence& presence, std::chrono::duration<double> limit = std::chrono::seconds(10));
+
+/// The rest of a reactive process's life (observer, controller), whose work happens in its DDS
+/// listener: waits until the plant ended (or a stop signal), reports FINISHED, lingers for the
+/// monitor, prints the counters. Returns the exit code: 0, or 130 after SIGINT/SIGTERM.
+int serve_until_plant_ends(NodePresence& presence, const NodeCounters& counters, const std::string& program);
 
 /// Percentiles of a latency sample in µs: p50, p90, p99, p99.9, max (nearest-rank).
 struct LatencySummary {
