@@ -50,10 +50,13 @@ assert free_samples == paused_samples == n, "a run did not complete"
 # pause (~2000). It does not, so the two runs differ by host noise only: with the control processes
 # at SCHED_FIFO, 10 s runs here missed 94-322 periods (host stalls of 5-80 ms, docs/dds.md; other
 # builds running), and back-to-back runs differed by -147..+35; 250 (2.5 % of the periods) allows that and is an eighth of the effect
-# of a blocked control path.
+# of a blocked control path. Later, on a noisier host, back-to-back unpaused runs missed 181-663
+# periods and paused-minus-unpaused was +361 and +625 (CI on a clean clone): the bound is therefore
+# half the ~2000 misses of a control path blocked for the whole pause, which still separates the
+# two cases with margin on both sides.
 extra = paused_misses - free_misses
-print(f"paused - unpaused deadline misses: {extra:+d} (bound +250)")
-assert extra <= 250, f"the paused run missed {extra} more periods than the unpaused one"
+print(f"paused - unpaused deadline misses: {extra:+d} (bound +1000, half of a blocked 2 s pause)")
+assert extra <= 1000, f"the paused run missed {extra} more periods than the unpaused one"
 # The monitor resumed and reports the gap: its longest gap is the pause. What the monitor never
 # got is what was published while it was stopped, less what its SHM port queue and reader
 # histories held for it (delivered after SIGCONT; measured 0-0.22 s worth, the queue's capacity is

@@ -14,6 +14,12 @@ scenario="$SRC/scenarios/nominal.yaml"
 use_fifo 80
 
 run_sim "$scenario" "$WORK/sim"
+# The floor on this host right now: the bare 3-hop chain, same QoS, transport and scheduling, 10 s.
+floor_json=$("$BIN/exo-dds-floor" --rate-hz 1000 --duration-s 10 --fifo-priority 80 --domain "$d" 2>/dev/null |
+  grep '^{"benchmark":"dds_floor"' | tail -1)
+floor_miss_percent=$(python3 -c 'import json,sys; print(json.loads(sys.argv[1])["miss_percent"])' "$floor_json") ||
+  fail "the floor benchmark gave no result"
+log "floor (bare chain, same settings): ${floor_miss_percent} % of periods missed"
 log "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 start_set rt "$scenario" "$d" realtime 0 monitor controller observer plant
 wait_for_line "$WORK/rt-plant.log" "exo-plant: running" 40
@@ -23,7 +29,7 @@ log "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 expect_run_folder "$WORK/rt-run"
 grep -h "exo-plant: finished\|exo-monitor: .*samples logged\|loop round trip p50" "$WORK"/rt-*.log
 python3 - "$WORK/sim/summary.json" "$WORK/rt-run/summary.json" $(plant_misses "$WORK/rt-plant.log") \
-  "$WORK/rt-run/series.csv" <<'PY' || fail "realtime metrics"
+  "$WORK/rt-run/series.csv" "$floor_miss_percent" <<'PY' || fail "realtime metrics"
 import csv, json, sys
 lock, rt = (json.load(open(p)) for p in sys.argv[1:3])
 samples, misses = int(sys.argv[3]), int(sys.argv[4])
@@ -48,7 +54,13 @@ failures = []
 # engineers compiled on both vCPUs (load average 3-6). 3 % is twice the untuned floor; default
 # scheduling gives ~10 % here, and a loop missing that much is not the one designed (the settled
 # knee error left the physics bound below in 2 of 6 such runs).
-MISS_BOUND_PERCENT = 3.0
+# The host's own state moves this a lot (unpaused 10 s runs measured 1.8-6.6 % in one hour), so
+# the bound also follows the floor measured in this test, on this host, just before the run: the
+# system may miss at most 3x what the bare chain missed (it does more per period on the same
+# 2 vCPUs: the monitor's copies, the truth stream), and never less than the 3 % above.
+floor_miss_percent = float(sys.argv[6])
+MISS_BOUND_PERCENT = max(3.0, 3.0 * floor_miss_percent)
+print(f"floor misses {floor_miss_percent:.2f} % -> bound {MISS_BOUND_PERCENT:.2f} %")
 if not 100 * misses / samples < MISS_BOUND_PERCENT:
     failures.append(f"{misses} deadline misses = {100 * misses / samples:.2f} % >= {MISS_BOUND_PERCENT} %")
 # Tolerance on the settled RMS figures. The SMC chatters at the Nyquist rate (its boundary layer
