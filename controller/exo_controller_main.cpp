@@ -55,17 +55,21 @@ int main(int argc, char** argv) {
             (void)commands.write(last_command);
             return;
           }
-          if ((have_last && e.seq() < last_seq) || e.seq() + 2 < newest_measurement.load(std::memory_order_relaxed)) {
+          if (have_last && e.seq() < last_seq) {
             counters.stale_inputs.fetch_add(1, std::memory_order_relaxed);
-            if (have_last && e.seq() < last_seq) return;
+            return;
+          }
+          // Far behind the plant: still the newest estimate there is, so it is used, but counted.
+          if (e.seq() + 2 < newest_measurement.load(std::memory_order_relaxed)) {
+            counters.stale_inputs.fetch_add(1, std::memory_order_relaxed);
           }
           if (have_last && e.seq() > last_seq + 1) {
             counters.lost_samples.fetch_add(e.seq() - last_seq - 1, std::memory_order_relaxed);
           }
           have_last = true;
           last_seq = e.seq();
-          const exo::Vec2 y(e.measured_angles_rad()[0], e.measured_angles_rad()[1]);
-          const exo::ControlOutput u = controller.step(e.t_s(), y, exo::wire::feedback_estimate(e));
+          const exo::ControlOutput u =
+              controller.step(e.t_s(), exo::wire::measured_angles(e), exo::wire::feedback_estimate(e));
           exo_msgs::TorqueCommand c = exo::wire::command(e, u);
           c.controller_receive_ns(received);
           c.controller_publish_ns(exo::rt::now_ns());

@@ -4,7 +4,7 @@
 // A live status line about once a second. Its readers are best-effort in real-time mode, so a slow
 // or stopped monitor loses samples (and says which) but never delays the control path.
 #include <cstring>
-#include <deque>
+#include <utility>
 #include <iostream>
 #include <mutex>
 #include <optional>
@@ -35,15 +35,17 @@ class Mailbox {
     std::lock_guard lock(mutex_);
     items_.push_back(v);
   }
+  /// Hands everything pending to `out` by swapping buffers: both keep their capacity, so in steady
+  /// state neither push() nor drain() allocates.
   void drain(std::vector<T>& out) {
+    out.clear();
     std::lock_guard lock(mutex_);
-    out.assign(items_.begin(), items_.end());
-    items_.clear();
+    std::swap(out, items_);
   }
 
  private:
   std::mutex mutex_;
-  std::deque<T> items_;
+  std::vector<T> items_;
 };
 
 /// Latencies of the chain, ns, one entry per joined sample (−1 where unknown).

@@ -54,6 +54,8 @@ int main(int argc, char** argv) {
     exo::dds::Writer<exo_msgs::PlantTruth> truths(participant, profiles.monitor_writer);
     exo::NodeCounters counters;
     exo::LatestValue<ReceivedCommand> latest_command;
+    bool have_command = false;
+    std::uint64_t newest_command_seq = 0;  // touched by the listener thread only
     exo::dds::Reader<exo_msgs::TorqueCommand> commands(
         participant, profiles.control_reader, [&](const exo_msgs::TorqueCommand& c) {
           const std::int64_t now = exo::rt::now_ns();
@@ -61,6 +63,14 @@ int main(int argc, char** argv) {
             counters.non_finite_inputs.fetch_add(1, std::memory_order_relaxed);
             return;
           }
+          // A late or repeated answer (e.g. the cache's reply to a resent sample) must never
+          // replace a newer command.
+          if (have_command && c.seq() <= newest_command_seq) {
+            counters.stale_inputs.fetch_add(1, std::memory_order_relaxed);
+            return;
+          }
+          have_command = true;
+          newest_command_seq = c.seq();
           ReceivedCommand r;
           r.seq = c.seq();
           r.torque_Nm[0] = c.torque_Nm()[0];

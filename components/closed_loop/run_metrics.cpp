@@ -1,5 +1,6 @@
 #include "closed_loop/run_metrics.h"
 
+#include <cassert>
 #include <cmath>
 
 namespace exo {
@@ -48,6 +49,7 @@ void RunMetrics::add(const SampleRecord& r) noexcept {
   bool finite = true;
   for (std::size_t i = 0; i < n; ++i) finite = finite && std::isfinite(v[i]);
   if (!finite) ++non_finite_samples_;
+  assert(n == errors_.channel_names().size() && "values must follow run_metric_channels()");
   errors_.add(r.k, std::span<const double>(v.data(), n));
   chattering_[0].add(r.k, r.control.torque_Nm(0));
   chattering_[1].add(r.k, r.control.torque_Nm(1));

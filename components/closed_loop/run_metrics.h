@@ -14,7 +14,8 @@ namespace exo {
 
 class RunMetrics {
  public:
-  static constexpr std::size_t max_channels = 24;
+  /// 2 tracking + 6 per observer (cascade, EKF) + 2 torques.
+  static constexpr std::size_t max_channels = 16;
 
   explicit RunMetrics(const Scenario& scenario);
 

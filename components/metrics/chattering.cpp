@@ -1,4 +1,5 @@
 #include "metrics/chattering.h"
+#include "metrics/error_metrics.h"
 
 #include <fftw3.h>
 
@@ -135,27 +136,23 @@ ChatteringRecorder::ChatteringRecorder(const ChatteringSettings& settings, doubl
     throw std::invalid_argument("ChatteringRecorder: cutoff_hz must be in [0, sample_rate_hz/2), got " +
                                 std::to_string(settings.cutoff_hz));
   }
-  // Same index convention as WindowedErrorMetrics: [ceil(start·Fs − 1e-9), ceil(end·Fs − 1e-9)).
-  const auto index = [sample_rate_hz](double t_s) {
-    const double k = std::ceil(t_s * sample_rate_hz - 1e-9);
-    return k <= 0.0 ? std::uint64_t{0} : static_cast<std::uint64_t>(k);
-  };
-  first_k_ = index(settings.start_s);
-  end_k_ = index(settings.end_s);
+  first_k_ = sample_index_at_or_after(settings.start_s, sample_rate_hz);
+  end_k_ = sample_index_at_or_after(settings.end_s, sample_rate_hz);
   buffer_.reserve(end_k_ - first_k_);
 }
 
 void ChatteringRecorder::add(std::uint64_t k, double value) noexcept {
-  // Appends in index order within the reserved capacity: duplicates and late samples (k below the
-  // next expected index) are dropped, so push_back never reallocates.
+  // Appends in index order within the reserved capacity (push_back never reallocates). Duplicates
+  // and late samples are dropped; a skipped index (a sample the monitor never got) marks the
+  // window incomplete, since an FFT of a signal with a hole closed up would be wrong.
   if (k < first_k_ || k >= end_k_) return;
   if (k < first_k_ + buffer_.size()) return;
-  if (buffer_.size() >= end_k_ - first_k_) return;
+  if (k > first_k_ + buffer_.size()) has_gap_ = true;
   buffer_.push_back(value);
 }
 
 ChatteringMetrics ChatteringRecorder::metrics() const {
-  if (buffer_.size() < 4) return ChatteringMetrics{};
+  if (has_gap_ || buffer_.size() < 4) return ChatteringMetrics{};
   return chattering_metrics(buffer_, sample_rate_hz_, settings_.cutoff_hz);
 }
 

@@ -41,7 +41,8 @@ class ChatteringRecorder {
  public:
   ChatteringRecorder(const ChatteringSettings& settings, double sample_rate_hz);
   void add(std::uint64_t k, double value) noexcept;
-  [[nodiscard]] ChatteringMetrics metrics() const;  ///< zeros with samples = 0 if the window saw too little
+  /// Zeros with samples = 0 if the window saw too little or has a hole (a skipped index).
+  [[nodiscard]] ChatteringMetrics metrics() const;
   [[nodiscard]] const std::vector<double>& samples() const noexcept { return buffer_; }
 
  private:
@@ -50,6 +51,7 @@ class ChatteringRecorder {
   std::uint64_t first_k_;
   std::uint64_t end_k_;
   std::vector<double> buffer_;
+  bool has_gap_ = false;
 };
 
 }  // namespace exo

@@ -7,16 +7,10 @@
 
 namespace exo {
 
-namespace {
-
-// Half-open [start, end) in time -> [ceil(start·Fs), ceil(end·Fs)) in samples. The 1e-9 absorbs
-// the rounding of start·Fs (2.0·1000 must give 2000, not 2001, even if it lands at 2000 + 1 ulp).
-std::uint64_t first_index_at_or_after(double t_s, double sample_rate_hz) noexcept {
+std::uint64_t sample_index_at_or_after(double t_s, double sample_rate_hz) noexcept {
   const double k = std::ceil(t_s * sample_rate_hz - 1e-9);
   return k <= 0.0 ? 0U : static_cast<std::uint64_t>(k);
 }
-
-}  // namespace
 
 WindowedErrorMetrics::WindowedErrorMetrics(std::vector<std::string> channel_names, std::vector<TimeWindow> windows,
                                            double sample_rate_hz)
@@ -32,8 +26,8 @@ WindowedErrorMetrics::WindowedErrorMetrics(std::vector<std::string> channel_name
       throw std::invalid_argument("WindowedErrorMetrics: window '" + w.name +
                                   "' must have finite start_s < end_s");
     }
-    window_first_k_.push_back(first_index_at_or_after(w.start_s, sample_rate_hz));
-    window_end_k_.push_back(first_index_at_or_after(w.end_s, sample_rate_hz));
+    window_first_k_.push_back(sample_index_at_or_after(w.start_s, sample_rate_hz));
+    window_end_k_.push_back(sample_index_at_or_after(w.end_s, sample_rate_hz));
   }
   accumulators_.assign(windows_.size() * channels_.size(), Accumulator{});
 }

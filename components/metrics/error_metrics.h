@@ -12,6 +12,11 @@
 
 namespace exo {
 
+/// The first sample index k with t_k = k/Fs >= t_s: ceil(t_s·Fs − 1e-9), at least 0. The one rule
+/// every window in exo uses (metrics, chattering, scenario validation): the 1e-9 absorbs the
+/// rounding of t·Fs (2.0·1000 must give 2000, not 2001, even if it lands at 2000 + 1 ulp).
+[[nodiscard]] std::uint64_t sample_index_at_or_after(double t_s, double sample_rate_hz) noexcept;
+
 struct TimeWindow {
   std::string name;
   double start_s = 0.0;

@@ -103,12 +103,16 @@ ModelParameters PlantSimulation::parameters_at(double t_s) const noexcept {
 }
 
 Vec2 PlantSimulation::disturbance(double t_s, const Vec4& x) const noexcept {
+  return disturbance(t_s, x, parameters_at(t_s));
+}
+
+Vec2 PlantSimulation::disturbance(double t_s, const Vec4& x, const ModelParameters& p) const noexcept {
   Vec2 d = Vec2::Zero();
   if (config_.step_load.enabled && t_s >= config_.step_load.start_s) d += config_.step_load.torque_Nm;
   d(0) += sinusoid(config_.sinusoidal_load.hip, t_s);
   d(1) += sinusoid(config_.sinusoidal_load.knee, t_s);
   if (config_.interaction.enabled && t_s >= config_.interaction.start_s) {
-    d += interaction_torque(parameters_at(t_s), config_.interaction.parameters, x);
+    d += interaction_torque(p, config_.interaction.parameters, x);
   }
   return d;
 }
@@ -125,16 +129,18 @@ PlantSample PlantSimulation::sample(State& state) const noexcept {
     out.measured_angles_rad(0) += sigma_rad * state.noise.next();  // hip first, then knee
     out.measured_angles_rad(1) += sigma_rad * state.noise.next();
   }
-  out.disturbance_Nm = disturbance(out.t_s, state.x);
+  const ModelParameters p = parameters_at(out.t_s);
+  out.disturbance_Nm = disturbance(out.t_s, state.x, p);
   out.applied_torque_Nm = state.applied_torque_Nm;
-  out.m2_kg = parameters_at(out.t_s).m2;
+  out.m2_kg = p.m2;
   return out;
 }
 
 void PlantSimulation::advance(State& state, const Vec2& torque_Nm) const noexcept {
   // Spec "Time": u held over the period (ZOH); d and the true parameters follow the RK4 stage times.
   const auto f = [this, &torque_Nm](double t_s, const Vec4& x) -> Vec4 {
-    return state_derivative(parameters_at(t_s), x, torque_Nm + disturbance(t_s, x));
+    const ModelParameters p = parameters_at(t_s);  // once per stage, for the dynamics and τ_int
+    return state_derivative(p, x, torque_Nm + disturbance(t_s, x, p));
   };
   const double t_k = sample_time(state.k);
   const double h = sample_period_s_ / static_cast<double>(config_.substeps);

@@ -98,6 +98,8 @@ class PlantSimulation {
   [[nodiscard]] ModelParameters parameters_at(double t_s) const noexcept;
   /// The total disturbance d(t, x) (step + sinusoid + τ_int, each from its start time).
   [[nodiscard]] Vec2 disturbance(double t_s, const Vec4& x) const noexcept;
+  /// The same with the true parameters at t_s already at hand (the RK4 stages reuse them).
+  [[nodiscard]] Vec2 disturbance(double t_s, const Vec4& x, const ModelParameters& parameters_at_t) const noexcept;
   /// t_k = k·Ts, computed from k (never accumulated) so every process agrees to the bit.
   [[nodiscard]] double sample_time(std::uint64_t k) const noexcept { return static_cast<double>(k) * sample_period_s_; }
   [[nodiscard]] double sample_period_s() const noexcept { return sample_period_s_; }

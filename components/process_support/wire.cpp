@@ -43,6 +43,7 @@ ObserverInput observer_input(const exo_msgs::JointMeasurement& m) noexcept {
 }
 
 Vec2 measured_angles(const exo_msgs::JointMeasurement& m) noexcept { return vec2(m.angles_rad()); }
+Vec2 measured_angles(const exo_msgs::StateEstimate& e) noexcept { return vec2(e.measured_angles_rad()); }
 
 exo_msgs::StateEstimate estimate(const exo_msgs::JointMeasurement& m, const ObserverNode& node,
                                  const ObserverNode::Output& out) {

@@ -431,8 +431,8 @@ constexpr double kMinChatteringSamples = 4.0;
 
 /// Samples k with t_k in [start, end): the metrics' convention [ceil(start·Fs − 1e-9), ceil(end·Fs − 1e-9)).
 double samples_in_window(double start_s, double end_s, double sample_rate_hz) {
-  const auto index = [&](double t_s) { return std::ceil(t_s * sample_rate_hz - 1e-9); };
-  return index(end_s) - index(start_s);
+  return static_cast<double>(sample_index_at_or_after(end_s, sample_rate_hz)) -
+         static_cast<double>(sample_index_at_or_after(start_s, sample_rate_hz));
 }
 // The largest DDS domain id whose RTPS default ports (7400 + 250·id + offsets) stay below 65536.
 constexpr int kMaxDomainId = 232;

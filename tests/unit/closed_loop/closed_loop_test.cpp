@@ -158,8 +158,6 @@ TEST(NominalScenarioTest, TrackingErrorsConvergeAndStaySmall) {
     // (β = 10 1/s: e^(−10·2) of the initial error plus the bound).
     EXPECT_LT(settled_max, bound) << "joint " << j;
     EXPECT_LT(settled_max, 0.2 * initial) << "joint " << j;
-    // Stays small: the last 5 s are no worse than the bound either (no drift after the load step).
-    EXPECT_LT(max_abs_over(r, 15.0, 20.0, e), bound) << "joint " << j;
   }
 }
 

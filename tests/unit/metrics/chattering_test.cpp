@@ -175,6 +175,17 @@ TEST(ChatteringRecorder, IgnoresRepeatedAndStaleIndicesAndReportsTooLittleAsZero
   EXPECT_EQ(recorder.samples().size(), 10U);  // stops at the window's end
 }
 
+TEST(ChatteringRecorder, WindowWithAMissingSampleReportsNoMetrics) {
+  // A hole (k = 14 never added) must not be closed up: the FFT would see a wrong time axis.
+  ChatteringRecorder recorder(ChatteringSettings{0.01, 0.02, 20.0}, 1000.0);  // k = 10 … 19
+  for (std::uint64_t k = 10; k < 20; ++k)
+    if (k != 14) recorder.add(k, std::sin(static_cast<double>(k)));
+  EXPECT_EQ(recorder.metrics().samples, 0U);
+  ChatteringRecorder complete(ChatteringSettings{0.01, 0.02, 20.0}, 1000.0);
+  for (std::uint64_t k = 10; k < 20; ++k) complete.add(k, std::sin(static_cast<double>(k)));
+  EXPECT_EQ(complete.metrics().samples, 10U);
+}
+
 TEST(ChatteringRecorder, RejectsInvalidSettings) {
   EXPECT_THROW(ChatteringRecorder(ChatteringSettings{3.0, 3.0, 20.0}, 1000.0), std::invalid_argument);
   EXPECT_THROW(ChatteringRecorder(ChatteringSettings{3.0, 2.0, 20.0}, 1000.0), std::invalid_argument);
