@@ -17,6 +17,7 @@ add_subdirectory(sliding_mode_control)
 add_subdirectory(metrics)
 add_subdirectory(scenario)
 add_subdirectory(closed_loop)
+add_subdirectory(safety)
 add_subdirectory(run_output)
 add_subdirectory(simulator)
 

@@ -1,7 +1,7 @@
 // exo-controller: for every state estimate (which carries the y_k it is based on), computes the
 // SMC torque u_k (exo::SlidingModeController, exactly as exo-sim) and publishes it from the
-// reader's listener; the reference goes to the monitor on a stream of its own.
-#include <atomic>
+// reader's listener. The command carries the estimate and the reference, so the plant can log the
+// whole sample for the monitor: one sample written per estimate (docs/dds.md, "One writer per hop").
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -31,17 +31,8 @@ int main(int argc, char** argv) {
 
     exo::dds::DdsParticipant participant(exo::participant_options("controller", options));
     exo::dds::Writer<exo_msgs::TorqueCommand> commands(participant, profiles.control_writer);
-    exo::dds::Writer<exo_msgs::Reference> references(participant, profiles.monitor_writer);
-    exo::dds::Writer<exo_msgs::TorqueCommand> monitor_copies(
-        participant, exo::dds::EndpointOptions(profiles.monitor_writer, 0, exo::dds::topic::monitor_torque_command));
     exo_msgs::TorqueCommand last_command;
     exo::NodeCounters counters;
-    // The newest measurement index seen directly from the plant: an estimate far behind it means
-    // the observer is lagging or gone (counted as stale; the safe-state reaction comes later).
-    std::atomic<std::uint64_t> newest_measurement{0};
-    exo::dds::Reader<exo_msgs::JointMeasurement> measurements(
-        participant, profiles.control_reader,
-        [&](const exo_msgs::JointMeasurement& m) { newest_measurement.store(m.seq(), std::memory_order_relaxed); });
     bool have_last = false;
     std::uint64_t last_seq = 0;
     exo::dds::Reader<exo_msgs::StateEstimate> estimates(
@@ -59,10 +50,6 @@ int main(int argc, char** argv) {
             counters.stale_inputs.fetch_add(1, std::memory_order_relaxed);
             return;
           }
-          // Far behind the plant: still the newest estimate there is, so it is used, but counted.
-          if (e.seq() + 2 < newest_measurement.load(std::memory_order_relaxed)) {
-            counters.stale_inputs.fetch_add(1, std::memory_order_relaxed);
-          }
           if (have_last && e.seq() > last_seq + 1) {
             counters.lost_samples.fetch_add(e.seq() - last_seq - 1, std::memory_order_relaxed);
           }
@@ -75,8 +62,6 @@ int main(int argc, char** argv) {
           c.controller_publish_ns(exo::rt::now_ns());
           (void)commands.write(c);
           last_command = c;
-          (void)monitor_copies.write(c);
-          (void)references.write(exo::wire::reference(e.seq(), e.t_s(), u.reference));
           counters.samples_processed.fetch_add(1, std::memory_order_relaxed);
           counters.last_seq.store(e.seq(), std::memory_order_relaxed);
         });
@@ -85,12 +70,9 @@ int main(int argc, char** argv) {
 
     const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
     const auto timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
-    if (!estimates.wait_for_matched(1, timeout_ns) || !commands.wait_for_matched(1, timeout_ns) ||
-        !measurements.wait_for_matched(1, timeout_ns) ||
-        (!options.no_monitor && !monitor_copies.wait_for_matched(1, timeout_ns))) {
+    if (!estimates.wait_for_matched(1, timeout_ns) || !commands.wait_for_matched(1, timeout_ns)) {
       if (exo::rt::stop_requested()) return 130;
-      std::cerr << "exo-controller: error: exo-observer, exo-plant" << (options.no_monitor ? "" : " and exo-monitor")
-                << " did not match within " << options.peer_timeout_s
+      std::cerr << "exo-controller: error: exo-observer and exo-plant did not match within " << options.peer_timeout_s
                 << " s on domain " << participant.domain_id() << "\n";
       presence.set_state(exo_msgs::PROCESS_FAILED);
       return 3;

@@ -86,7 +86,7 @@
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
-    <!-- ================= lockstep control path: no sample may be lost ================= -->
+    <!-- ================= reliable control path (not used by the processes: see docs/dds.md) ================= -->
     <!-- Reliable, KEEP_ALL within a preallocated bound (4096 samples, heartbeats every 5 ms); a writer whose history is full of
          unacknowledged samples blocks up to max_blocking_time, then write() returns false. -->
     <data_writer profile_name="lockstep_writer">
@@ -133,98 +133,101 @@
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
-    <!-- ================= monitor streams (realtime) ================= -->
-    <!-- Writers of PlantTruth and Reference: best effort, newest only, and no data-sharing pool,
-         so no reader state can ever make write() wait. -->
-    <data_writer profile_name="monitor_stream_writer">
+    <!-- ================= the plant's sample log to the monitor ================= -->
+    <!-- SampleLogBatch (up to 64 records, ~31 KB) from a low-priority thread of the plant, about
+         every 10 ms; never from its control loop. Data-sharing on one host (the type is bounded). -->
+    <!-- Real time: best effort, newest 64 batches (0.64 s at 1 kHz). A stopped monitor's batches
+         are overwritten in the plant's pool; it reports the gap when it resumes. -->
+    <data_writer profile_name="sample_log_writer">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>1</max_samples>
+          <max_samples>64</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>1</max_samples_per_instance>
-          <allocated_samples>1</allocated_samples>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+          <extra_samples>4</extra_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
         <durability><kind>VOLATILE</kind></durability>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+          <max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time>
+        </reliability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
-        <data_sharing><kind>OFF</kind></data_sharing>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_writer>
 
-    <!-- Every monitor subscription in realtime (control topics included): best effort, a deep
-         queue to ride out bursts, and data-sharing OFF so a stopped monitor never holds a sample
-         of a control writer's shared pool (which would make that writer wait). -->
-    <data_reader profile_name="monitor_reader">
+    <data_reader profile_name="sample_log_reader">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1024</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>1024</max_samples>
+          <max_samples>64</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>1024</max_samples_per_instance>
-          <allocated_samples>1024</allocated_samples>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
         <durability><kind>VOLATILE</kind></durability>
         <reliability><kind>BEST_EFFORT</kind></reliability>
-        <data_sharing><kind>OFF</kind></data_sharing>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
-    <!-- ================= monitor streams (lockstep) ================= -->
-    <!-- Lockstep logs must equal exo-sim bit for bit, so the monitor may not lose a sample:
-         reliable KEEP_ALL on both sides; a slow monitor then slows the run (by design). -->
-    <data_writer profile_name="lockstep_monitor_writer">
+    <!-- Lockstep: the log must equal exo-sim's bit for bit, so nothing may be lost. Reliable
+         KEEP_ALL within 64 batches; the plant's log thread retries a write that timed out, so a
+         slow or stopped monitor slows the run (by design) and never loses a record. -->
+    <data_writer profile_name="lockstep_sample_log_writer">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>4096</max_samples>
+          <max_samples>64</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>4096</max_samples_per_instance>
-          <allocated_samples>4096</allocated_samples>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+          <extra_samples>4</extra_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
         <durability><kind>VOLATILE</kind></durability>
         <reliability>
           <kind>RELIABLE</kind>
-          <max_blocking_time><sec>5</sec></max_blocking_time>
+          <max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time>
         </reliability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
-        <data_sharing><kind>OFF</kind></data_sharing>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
-      <!-- Acknowledgements free the history; Fast DDS's 3 s default heartbeat would let
-           unacknowledged samples fill it within a fraction of a second at 20k samples/s. -->
+      <!-- Acknowledgements free the history; Fast DDS's 3 s default heartbeat is far too slow. -->
       <times><heartbeatPeriod><sec>0</sec><nanosec>5000000</nanosec></heartbeatPeriod></times>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_writer>
 
-    <data_reader profile_name="lockstep_monitor_reader">
+    <data_reader profile_name="lockstep_sample_log_reader">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>4096</max_samples>
+          <max_samples>64</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>4096</max_samples_per_instance>
-          <allocated_samples>4096</allocated_samples>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
         <durability><kind>VOLATILE</kind></durability>
         <reliability><kind>RELIABLE</kind></reliability>
-        <data_sharing><kind>OFF</kind></data_sharing>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
     <!-- ================= process status (heartbeats) ================= -->
     <!-- Reliable and transient-local so a late monitor/launcher still gets each process's latest
-         states; KEEP_LAST never blocks the writer; no data-sharing (see monitor_reader). -->
+         states; KEEP_LAST never blocks the writer; no data-sharing. -->
     <data_writer profile_name="status_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>

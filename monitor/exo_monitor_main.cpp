@@ -1,8 +1,9 @@
-// exo-monitor: subscribes to the plant truth, the estimates and the commands, joins them by seq
-// into the records exo-sim logs, and writes the same run folder (series.csv, summary.json,
-// scenario.yaml) plus latency figures per hop and for the loop, deadline misses and lost samples.
-// A live status line about once a second. Its readers are best-effort in real-time mode, so a slow
-// or stopped monitor loses samples (and says which) but never delays the control path.
+// exo-monitor: subscribes to the plant's sample log (every sample: truth, estimate, command and
+// their timestamps, in batches) and to every process's status; writes the run folder exo-sim
+// writes (series.csv, summary.json, scenario.yaml) plus latency figures per hop and for the loop,
+// deadline misses and lost samples, and a live status line about once a second. In real time its
+// stream is best effort and written by a background thread of the plant, so a slow or stopped
+// monitor loses samples (and says which) but never delays the control path.
 #include <cstring>
 #include <utility>
 #include <iostream>
@@ -22,7 +23,7 @@
 #include "realtime/clock.h"
 #include "realtime/stop_signal.h"
 #include "run_output/run_output.h"
-#include "sample_joiner.h"
+#include "sample_log_reader.h"
 #include "scenario/scenario_loader.h"
 
 namespace {
@@ -96,28 +97,19 @@ int main(int argc, char** argv) {
     exo::RunMetrics metrics(scenario);
 
     exo::dds::DdsParticipant participant(exo::participant_options("monitor", options));
-    Mailbox<exo_msgs::PlantTruth> truth_box;
-    Mailbox<exo_msgs::StateEstimate> estimate_box;
-    Mailbox<exo_msgs::TorqueCommand> command_box;
-    exo::dds::Reader<exo_msgs::PlantTruth> truths(participant, profiles.monitor_reader,
-                                                  [&](const exo_msgs::PlantTruth& t) { truth_box.push(t); });
-    exo::dds::Reader<exo_msgs::StateEstimate> estimates(
-        participant, exo::dds::EndpointOptions(profiles.monitor_reader, 0, exo::dds::topic::monitor_state_estimate),
-        [&](const exo_msgs::StateEstimate& e) { estimate_box.push(e); });
-    exo::dds::Reader<exo_msgs::TorqueCommand> commands(
-        participant, exo::dds::EndpointOptions(profiles.monitor_reader, 0, exo::dds::topic::monitor_torque_command),
-        [&](const exo_msgs::TorqueCommand& c) { command_box.push(c); });
+    Mailbox<exo_msgs::SampleLogBatch> batch_box;
+    exo::dds::Reader<exo_msgs::SampleLogBatch> logs(participant, profiles.log_reader,
+                                                    [&](const exo_msgs::SampleLogBatch& b) { batch_box.push(b); });
     exo::NodeCounters counters;
     exo::NodePresence presence(participant, "monitor", counters);
     presence.set_realtime_settings(exo::rt::describe(rt_report));
 
     const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
     const auto timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
-    if (!truths.wait_for_matched(1, timeout_ns) || !estimates.wait_for_matched(1, timeout_ns) ||
-        !commands.wait_for_matched(1, timeout_ns)) {
+    if (!logs.wait_for_matched(1, timeout_ns)) {
       if (exo::rt::stop_requested()) return 130;
-      std::cerr << "exo-monitor: error: the plant, observer and controller did not match within "
-                << options.peer_timeout_s << " s on domain " << participant.domain_id() << "\n";
+      std::cerr << "exo-monitor: error: exo-plant did not match within " << options.peer_timeout_s << " s on domain "
+                << participant.domain_id() << "\n";
       presence.set_state(exo_msgs::PROCESS_FAILED);
       return 3;
     }
@@ -127,43 +119,37 @@ int main(int argc, char** argv) {
               << std::flush;
 
     const std::uint64_t n = scenario.sample_count();
-    // Give up on a missing sample once records 0.2 s newer are complete (at least 50 samples).
-    const auto give_up = std::max<std::uint64_t>(50, static_cast<std::uint64_t>(0.2 * scenario.sample_rate_hz));
-    exo::SampleJoiner joiner(1 << 16, give_up);
+    exo::SampleLogSequencer sequencer;
     LatencyLog latency;
     latency.reserve(n);
-    std::vector<exo_msgs::PlantTruth> truth_batch;
-    std::vector<exo_msgs::StateEstimate> estimate_batch;
-    std::vector<exo_msgs::TorqueCommand> command_batch;
-    std::optional<exo_msgs::TorqueCommand> previous_command;
+    std::vector<exo_msgs::SampleLogBatch> batches;
+    std::vector<const exo_msgs::SampleLog*> to_log;
+    to_log.reserve(exo_msgs::SAMPLE_LOG_BATCH_CAPACITY);
     std::vector<std::int64_t> last_second_loop;
     std::uint64_t rows = 0;
     std::uint64_t plant_misses = 0;
+    std::uint64_t plant_watchdog = 0;
     double live_sum_sq[2] = {0, 0};
     std::size_t live_count = 0;
     auto next_live = std::chrono::steady_clock::now() + std::chrono::seconds(1);
     std::optional<std::chrono::steady_clock::time_point> plant_ended_at;
 
-    const auto emit = [&](const exo::JoinedSample& j) {
-      const exo::SampleRecord r = exo::wire::record(j.truth, j.estimate, j.command);
+    const auto emit = [&](const exo_msgs::SampleLog& log) {
+      const exo::SampleRecord r = exo::wire::record(log);
       csv.write(r);
       metrics.add(r);
       ++rows;
-      const auto& e = j.estimate;
-      const auto& c = j.command;
-      latency.plant_to_observer.push_back(diff_or_unknown(e.observer_receive_ns(), e.plant_publish_ns()));
+      const auto& c = log.command();
+      const auto& e = c.estimate();
+      latency.plant_to_observer.push_back(diff_or_unknown(e.observer_receive_ns(), log.plant_publish_ns()));
       latency.observer_compute.push_back(diff_or_unknown(e.observer_publish_ns(), e.observer_receive_ns()));
-      latency.observer_to_controller.push_back(diff_or_unknown(c.controller_receive_ns(), c.observer_publish_ns()));
+      latency.observer_to_controller.push_back(diff_or_unknown(c.controller_receive_ns(), e.observer_publish_ns()));
       latency.controller_compute.push_back(diff_or_unknown(c.controller_publish_ns(), c.controller_receive_ns()));
-      // The truth of k carries the plant's receive time of command k−1 and the loop round trip.
-      if (previous_command && previous_command->seq() + 1 == j.truth.seq()) {
-        latency.controller_to_plant.push_back(
-            diff_or_unknown(j.truth.plant_receive_ns(), previous_command->controller_publish_ns()));
-        latency.loop.push_back(j.truth.loop_round_trip_ns());
-        last_second_loop.push_back(j.truth.loop_round_trip_ns());
-      }
-      previous_command = c;
-      plant_misses = j.truth.deadline_misses();
+      latency.controller_to_plant.push_back(diff_or_unknown(log.command_receive_ns(), c.controller_publish_ns()));
+      latency.loop.push_back(log.loop_round_trip_ns());
+      last_second_loop.push_back(log.loop_round_trip_ns());
+      plant_misses = log.deadline_misses();
+      plant_watchdog = log.watchdog_trips();
       for (int i = 0; i < 2; ++i) {
         const double err = r.plant.x(i == 0 ? 0 : 2) - r.control.reference.position_rad(i);
         live_sum_sq[i] += err * err;
@@ -175,26 +161,26 @@ int main(int argc, char** argv) {
 
     bool interrupted = false;
     for (;;) {
-      truth_box.drain(truth_batch);
-      estimate_box.drain(estimate_batch);
-      command_box.drain(command_batch);
-      for (const auto& t : truth_batch) joiner.add(t);
-      for (const auto& e : estimate_batch) joiner.add(e);
-      for (const auto& c : command_batch) joiner.add(c);
-      while (auto j = joiner.next()) emit(*j);
-      counters.lost_samples.store(joiner.lost(), std::memory_order_relaxed);
+      batch_box.drain(batches);
+      for (const auto& b : batches) {
+        to_log.clear();
+        sequencer.add(b, to_log);
+        for (const auto* r : to_log) emit(*r);
+      }
+      counters.lost_samples.store(sequencer.lost(), std::memory_order_relaxed);
 
       const auto now = std::chrono::steady_clock::now();
       if (now >= next_live) {
         const exo::LatencySummary s = exo::summarize_latencies_ns(last_second_loop);
         last_second_loop.clear();
-        const double t = static_cast<double>(joiner.next_seq()) * scenario.sample_period_s();
+        const double t = static_cast<double>(sequencer.next_seq()) * scenario.sample_period_s();
         std::cout << fmt::format(
                          "exo-monitor: t {:6.2f} s | tracking rms (last s) hip {:.2e} knee {:.2e} rad | loop p50 "
-                         "{:.0f} p99 {:.0f} max {:.0f} µs | misses {} | lost {}\n",
+                         "{:.0f} p99 {:.0f} max {:.0f} µs | misses {} | lost {}{}\n",
                          t, live_count ? std::sqrt(live_sum_sq[0] / static_cast<double>(live_count)) : 0.0,
                          live_count ? std::sqrt(live_sum_sq[1] / static_cast<double>(live_count)) : 0.0, s.p50_us,
-                         s.p99_us, s.max_us, plant_misses, joiner.lost())
+                         s.p99_us, s.max_us, plant_misses, sequencer.lost(),
+                         plant_watchdog > 0 ? fmt::format(" | WATCHDOG {} ticks", plant_watchdog) : std::string())
                   << std::flush;
         live_sum_sq[0] = live_sum_sq[1] = 0.0;
         live_count = 0;
@@ -205,13 +191,13 @@ int main(int argc, char** argv) {
         interrupted = true;
         break;
       }
-      if (joiner.next_seq() >= n) break;
+      if (sequencer.next_seq() >= n) break;
       if (presence.ended("plant")) {
         if (!plant_ended_at) plant_ended_at = now;
         const auto plant = presence.peers().latest("plant");
         const std::uint64_t plant_end = plant ? plant->last_seq() + 1 : n;
-        if (joiner.next_seq() >= plant_end || now - *plant_ended_at > std::chrono::duration<double>(drain_s)) {
-          joiner.finish(std::min(plant_end, n));
+        if (sequencer.next_seq() >= plant_end || now - *plant_ended_at > std::chrono::duration<double>(drain_s)) {
+          sequencer.finish(std::min(plant_end, n));
           interrupted = plant_end < n;  // a plant stopped early (its SIGINT came first) cut the run short
           break;
         }
@@ -237,15 +223,18 @@ int main(int argc, char** argv) {
     summary["samples"] = rows;
     summary["expected_samples"] = n;
     nlohmann::json gaps = nlohmann::json::array();
-    for (const auto& g : joiner.gaps()) {
-      gaps.push_back({{"first_seq", g.first_seq}, {"last_seq", g.last_seq},
+    for (const auto& g : sequencer.gaps()) {
+      gaps.push_back({{"first_seq", g.first_seq}, {"last_seq", g.last_seq}, {"reason", exo::to_string(g.reason)},
                       {"start_s", static_cast<double>(g.first_seq) * scenario.sample_period_s()},
-                      {"duration_s", static_cast<double>(g.last_seq - g.first_seq + 1) * scenario.sample_period_s()}});
+                      {"duration_s", static_cast<double>(g.size()) * scenario.sample_period_s()}});
     }
-    summary["monitor"] = {{"lost_samples", joiner.lost()},
+    summary["monitor"] = {{"lost_samples", sequencer.lost()},
+                          {"not_received", sequencer.lost(exo::GapReason::not_received)},
+                          {"no_command", sequencer.lost(exo::GapReason::no_command)},
                           {"gaps", gaps},
-                          {"late_or_duplicate_samples", joiner.dropped_too_old()},
-                          {"overflow_drops", joiner.dropped_overflow()}};
+                          {"batches_lost", sequencer.batches_lost()},
+                          {"duplicates", sequencer.duplicates()},
+                          {"plant_records_dropped", sequencer.plant_records_dropped()}};
     // The plant's final status is exact; without it, the cumulative count in the last truth logged.
     const bool plant_final = plant_status && plant_status->state() != exo_msgs::PROCESS_STARTING &&
                              plant_status->state() != exo_msgs::PROCESS_RUNNING;
@@ -259,8 +248,15 @@ int main(int argc, char** argv) {
     }
     realtime["monitor"] = exo::rt::describe(rt_report);
     summary["realtime_settings"] = realtime;
+    const std::int64_t run_ns = plant_status ? plant_status->run_end_ns() - plant_status->run_start_ns() : 0;
+    const bool run_timed = plant_final && plant_status->run_start_ns() > 0 && run_ns > 0;
     summary["plant"] = {{"final_status", plant_final},
                         {"deadline_misses", misses},
+                        {"watchdog_trips", plant_final ? plant_status->watchdog_trips() : plant_watchdog},
+                        {"run_wall_s", run_timed ? static_cast<double>(run_ns) * 1e-9 : 0.0},
+                        {"samples_per_s", run_timed ? static_cast<double>(plant_status->samples_processed()) /
+                                                          (static_cast<double>(run_ns) * 1e-9)
+                                                    : 0.0},
                         {"samples", plant_status ? plant_status->samples_processed() : 0},
                         {"deadline_miss_percent", plant_status && plant_status->samples_processed() > 0
                                                       ? 100.0 * static_cast<double>(misses) /
@@ -285,8 +281,11 @@ int main(int argc, char** argv) {
     presence.set_state(exo_msgs::PROCESS_FINISHED);
 
     const auto& windows = summary["metrics"]["windows"];
-    std::cout << fmt::format("exo-monitor: {} of {} samples logged{}, {} lost in {} gap(s), plant deadline misses {}\n",
-                             rows, n, interrupted ? " (interrupted)" : "", joiner.lost(), joiner.gaps().size(), misses);
+    std::cout << fmt::format(
+        "exo-monitor: {} of {} samples logged{}, {} lost in {} gap(s) ({} not received, {} without a command), plant "
+        "deadline misses {}\n",
+        rows, n, interrupted ? " (interrupted)" : "", sequencer.lost(), sequencer.gaps().size(),
+        sequencer.lost(exo::GapReason::not_received), sequencer.lost(exo::GapReason::no_command), misses);
     std::cout << fmt::format("exo-monitor: loop round trip p50 {:.1f} µs, p90 {:.1f}, p99 {:.1f}, p99.9 {:.1f}, max {:.1f} µs\n",
                              loop.p50_us, loop.p90_us, loop.p99_us, loop.p999_us, loop.max_us);
     for (auto it = windows.begin(); it != windows.end(); ++it) {

@@ -1,6 +1,8 @@
 // exo-observer: for every joint measurement y_k, steps the scenario's observers (the cascade
 // STD -> ASTSMO and/or the EKF, exo::ObserverNode, exactly as exo-sim does) and publishes the
-// estimate for t_k from the reader's listener, so the chain adds no queueing.
+// estimate for t_k (with y_k forwarded, for the controller) from the reader's listener, so the
+// chain adds no queueing. It writes one sample per measurement: the monitor gets the estimate
+// through the plant's sample log (docs/dds.md, "One writer per hop").
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -31,8 +33,6 @@ int main(int argc, char** argv) {
 
     exo::dds::DdsParticipant participant(exo::participant_options("observer", options));
     exo::dds::Writer<exo_msgs::StateEstimate> estimates(participant, profiles.control_writer);
-    exo::dds::Writer<exo_msgs::StateEstimate> monitor_copies(
-        participant, exo::dds::EndpointOptions(profiles.monitor_writer, 0, exo::dds::topic::monitor_state_estimate));
     exo::NodeCounters counters;
     bool have_last = false;
     std::uint64_t last_seq = 0;
@@ -63,7 +63,6 @@ int main(int argc, char** argv) {
           e.observer_publish_ns(exo::rt::now_ns());
           (void)estimates.write(e);
           last_estimate = e;
-          (void)monitor_copies.write(e);
           counters.samples_processed.fetch_add(1, std::memory_order_relaxed);
           counters.last_seq.store(m.seq(), std::memory_order_relaxed);
         });
@@ -72,12 +71,9 @@ int main(int argc, char** argv) {
 
     const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
     const auto timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
-    // The monitor's copies must be matched before the run starts too, or its log would miss the first samples.
-    if (!measurements.wait_for_matched(1, timeout_ns) || !estimates.wait_for_matched(1, timeout_ns) ||
-        (!options.no_monitor && !monitor_copies.wait_for_matched(1, timeout_ns))) {
+    if (!measurements.wait_for_matched(1, timeout_ns) || !estimates.wait_for_matched(1, timeout_ns)) {
       if (exo::rt::stop_requested()) return 130;
-      std::cerr << "exo-observer: error: exo-plant, exo-controller" << (options.no_monitor ? "" : " and exo-monitor")
-                << " did not match within " << options.peer_timeout_s
+      std::cerr << "exo-observer: error: exo-plant and exo-controller did not match within " << options.peer_timeout_s
                 << " s on domain " << participant.domain_id() << "\n";
       presence.set_state(exo_msgs::PROCESS_FAILED);
       return 3;

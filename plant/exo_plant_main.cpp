@@ -1,9 +1,13 @@
-// exo-plant: the simulated exoskeleton. Publishes the joint measurement y_k and the truth at every
-// sample, applies the latest torque command with a zero-order hold.
-//   lockstep: sample k+1 is produced only after the command for k arrived (deterministic).
+// exo-plant: the simulated exoskeleton. Publishes the joint measurement y_k at every sample,
+// applies the latest torque command with a zero-order hold, and logs every sample for the monitor
+// (SampleLog: the truth, the command with the estimate it carries, and the loop's timing).
+//   lockstep: sample k+1 is produced only after the command for k arrived (deterministic). The
+//             step runs in the command reader's listener, so the loop adds no thread hand-off.
 //   realtime: ticks on CLOCK_MONOTONIC at Fs (absolute-time sleeps), counts deadline misses (no
-//             command for k by tick k+1) and measures the loop round trip on its own clock.
+//             command for k by tick k+1), measures the loop round trip on its own clock, and
+//             applies the safe torque (zero) when no new command came for --command-timeout-ms.
 // Step order: docs/design.md. The physics is exo::PlantSimulation, exactly as in exo-sim.
+#include <algorithm>
 #include <atomic>
 #include <iostream>
 #include <vector>
@@ -15,50 +19,195 @@
 #include "dds_transport/exo_types.h"
 #include "process_support/latest_value.h"
 #include "process_support/node.h"
+#include "process_support/spsc_ring.h"
 #include "process_support/wire.h"
 #include "realtime/clock.h"
 #include "realtime/periodic_ticker.h"
 #include "realtime/stop_signal.h"
+#include "safety/command_watchdog.h"
+#include "sample_log_publisher.h"
 #include "scenario/scenario_loader.h"
 
 namespace {
 
-/// The newest command as the listener saw it, with the plant-clock time it was taken.
+constexpr std::uint64_t no_sequence = exo::dds::no_sequence;
+
+/// The newest command as the listener saw it (what the realtime loop applies).
 struct ReceivedCommand {
   std::uint64_t seq = 0;
   double torque_Nm[2] = {0.0, 0.0};
   std::int64_t receive_ns = 0;
 };
 
-constexpr std::uint64_t no_sequence = exo::dds::no_sequence;
+/// Every command the listener accepted, for the log (the realtime loop attaches it to its sample).
+struct CommandArrival {
+  exo_msgs::TorqueCommand command;
+  std::int64_t receive_ns = 0;
+};
+
+/// The last measurement written, in a form LatestValue can hold (lockstep resends it).
+struct MeasurementCopy {
+  std::uint64_t seq = 0;
+  double t_s = 0.0;
+  double angles_rad[2] = {0.0, 0.0};
+  double applied_torque_Nm[2] = {0.0, 0.0};
+  std::uint64_t applied_command_seq = no_sequence;
+  std::int64_t publish_ns = 0;
+};
+
+MeasurementCopy copy_of(const exo_msgs::JointMeasurement& m) noexcept {
+  MeasurementCopy c;
+  c.seq = m.seq();
+  c.t_s = m.t_s();
+  for (int i = 0; i < 2; ++i) {
+    c.angles_rad[i] = m.angles_rad()[i];
+    c.applied_torque_Nm[i] = m.applied_torque_Nm()[i];
+  }
+  c.applied_command_seq = m.applied_command_seq();
+  c.publish_ns = m.plant_publish_ns();
+  return c;
+}
+
+exo_msgs::JointMeasurement measurement_of(const MeasurementCopy& c) noexcept {
+  exo_msgs::JointMeasurement m;
+  m.seq(c.seq);
+  m.t_s(c.t_s);
+  m.angles_rad({c.angles_rad[0], c.angles_rad[1]});
+  m.applied_torque_Nm({c.applied_torque_Nm[0], c.applied_torque_Nm[1]});
+  m.applied_command_seq(c.applied_command_seq);
+  m.plant_publish_ns(c.publish_ns);
+  return m;
+}
+
+/// Samples whose command has not come yet (realtime): a ring indexed by seq.
+class PendingSamples {
+ public:
+  static constexpr std::uint64_t capacity = 1024;  // > the longest grace (1000 ticks)
+  exo_msgs::SampleLog& at(std::uint64_t seq) noexcept { return slots_[seq % capacity]; }
+
+ private:
+  std::vector<exo_msgs::SampleLog> slots_ = std::vector<exo_msgs::SampleLog>(capacity);
+};
 
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"exo-plant: the simulated two-joint exoskeleton as a DDS process.\n"
-               "Publishes joint measurements and the plant truth, applies torque commands (zero-order hold)."};
+               "Publishes joint measurements, applies torque commands (zero-order hold), logs every sample for exo-monitor."};
   exo::NodeOptions options;
   exo::add_node_options(app, options);
+  double command_timeout_ms = 100.0;
+  app.add_option("--command-timeout-ms", command_timeout_ms,
+                 "realtime: apply the safe torque (zero) while the newest command is older than this (0: never)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   const bool no_monitor = options.no_monitor;
 
   try {
     const exo::Scenario scenario = exo::load_node_scenario(options);
     exo::rt::install_stop_signal_handlers();
-    const exo::rt::RealtimeReport rt_report = exo::rt::apply_realtime_options(exo::realtime_options(options), std::cerr);
+    const exo::rt::RealtimeOptions rt_options = exo::realtime_options(options);
+    const exo::rt::RealtimeReport rt_report = exo::rt::apply_realtime_options(rt_options, std::cerr);
     const bool lockstep = scenario.distributed.mode == exo::RunMode::lockstep;
     const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
 
+    const exo::PlantSimulation plant = exo::make_plant(scenario);
+    exo::PlantSimulation::State state = plant.initial_state();
+    const std::uint64_t n = scenario.sample_count();
+    const std::int64_t period_ns = std::llround(1e9 * scenario.sample_period_s());
+    // A record waits this many ticks for its command before it is logged without one (0.1 s).
+    const std::uint64_t grace_ticks =
+        std::clamp<std::uint64_t>(static_cast<std::uint64_t>(0.1 * scenario.sample_rate_hz), 2, 1000);
+    const std::uint64_t watchdog_ticks =
+        command_timeout_ms > 0.0
+            ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(command_timeout_ms * 1e-3 *
+                                                                                  scenario.sample_rate_hz)))
+            : 0;
+
     exo::dds::DdsParticipant participant(exo::participant_options("plant", options));
     exo::dds::Writer<exo_msgs::JointMeasurement> measurements(participant, profiles.control_writer);
-    exo::dds::Writer<exo_msgs::PlantTruth> truths(participant, profiles.monitor_writer);
+    exo::SampleLogPublisher log(participant, profiles.log_writer, lockstep, rt_options.cpu_affinity);
     exo::NodeCounters counters;
-    exo::LatestValue<ReceivedCommand> latest_command;
+    std::vector<std::int64_t> round_trip_ns(n, -1);
+    std::uint64_t misses = 0;
+
+    // ---- shared by the listener and the main thread ----
+    exo::LatestValue<ReceivedCommand> latest_command;       // realtime: the command to apply
+    exo::SpscRing<CommandArrival> arrivals(1024);           // realtime: every command, for the log
+    std::atomic<std::uint64_t> arrivals_dropped{0};
+    exo::LatestValue<MeasurementCopy> last_measurement;     // lockstep: what a resend repeats
+    // lockstep: k of the newest y_k written (polled: a futex wake per sample would cost a context switch)
+    std::atomic<std::uint64_t> lockstep_progress{0};
+    std::atomic<bool> lockstep_finished{false};
+    std::atomic<bool> accepting{false};                     // the run is on: commands are used
+    // ---- lockstep state, touched by the listener only once the run is on ----
+    std::uint64_t lockstep_k = 0;                           // newest measurement written
+    exo_msgs::SampleLog lockstep_record;                    // the sample waiting for its command
+
+    // Fills `record` with sample k's truth, then writes y_k. Everything shared is updated before
+    // the write: in lockstep, the answer to y_k may run on the listener thread at once.
+    const auto publish_measurement = [&](const exo::PlantSample& sample, std::uint64_t applied_seq,
+                                         exo_msgs::SampleLog& record) {
+      exo_msgs::JointMeasurement m = exo::wire::measurement(sample, applied_seq);
+      record.truth(exo::wire::truth(sample));
+      record.command_receive_ns(0);
+      record.loop_round_trip_ns(-1);
+      record.command_received(false);
+      record.command_on_time(false);
+      const std::int64_t published = exo::rt::now_ns();
+      m.plant_publish_ns(published);
+      record.plant_publish_ns(published);
+      if (lockstep) last_measurement.store(copy_of(m));
+      (void)measurements.write(m);
+      return published;
+    };
+
+    // The lockstep step: complete sample k with its command, then advance the plant and publish
+    // y_{k+1}. It runs in the command listener, except when the log ring is full: a listener may
+    // not wait (see SampleLogPublisher::push), so it parks the command and the main thread
+    // finishes the step once there is room. Nothing else runs meanwhile: y_{k+1} is not out yet.
+    exo_msgs::TorqueCommand parked_command;
+    std::atomic<bool> parked{false};
+    const auto advance_and_publish = [&](const exo_msgs::TorqueCommand& c) {
+      counters.samples_processed.store(lockstep_k + 1, std::memory_order_relaxed);
+      counters.last_seq.store(lockstep_k, std::memory_order_relaxed);
+      if (lockstep_k + 1 >= n) {
+        counters.run_end_ns.store(exo::rt::now_ns(), std::memory_order_relaxed);
+        lockstep_finished.store(true, std::memory_order_release);
+        lockstep_progress.store(lockstep_k + 1, std::memory_order_release);
+        return;
+      }
+      plant.advance(state, exo::wire::torque(c));
+      ++lockstep_k;
+      lockstep_progress.store(lockstep_k, std::memory_order_release);
+      (void)publish_measurement(plant.sample(state), c.seq(), lockstep_record);
+    };
+    const auto lockstep_step = [&](const exo_msgs::TorqueCommand& c, std::int64_t received) {
+      if (c.seq() != lockstep_k) {
+        counters.stale_inputs.fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
+      lockstep_record.command(c);
+      lockstep_record.command_receive_ns(received);
+      lockstep_record.loop_round_trip_ns(received - lockstep_record.plant_publish_ns());
+      lockstep_record.command_received(true);
+      lockstep_record.command_on_time(true);
+      round_trip_ns[lockstep_k] = lockstep_record.loop_round_trip_ns();
+      if (!no_monitor && !log.try_push(lockstep_record)) {
+        parked_command = c;
+        parked.store(true, std::memory_order_release);  // the main thread looks every poll_ns
+        return;
+      }
+      advance_and_publish(c);
+    };
+
     bool have_command = false;
     std::uint64_t newest_command_seq = 0;  // touched by the listener thread only
     exo::dds::Reader<exo_msgs::TorqueCommand> commands(
         participant, profiles.control_reader, [&](const exo_msgs::TorqueCommand& c) {
           const std::int64_t now = exo::rt::now_ns();
+          if (!accepting.load(std::memory_order_acquire)) return;
           if (!exo::wire::finite(c)) {
             counters.non_finite_inputs.fetch_add(1, std::memory_order_relaxed);
             return;
@@ -71,12 +220,20 @@ int main(int argc, char** argv) {
           }
           have_command = true;
           newest_command_seq = c.seq();
+          if (lockstep) {
+            lockstep_step(c, now);
+            return;
+          }
           ReceivedCommand r;
           r.seq = c.seq();
           r.torque_Nm[0] = c.torque_Nm()[0];
           r.torque_Nm[1] = c.torque_Nm()[1];
           r.receive_ns = now;
           latest_command.store(r);
+          CommandArrival a;
+          a.command = c;
+          a.receive_ns = now;
+          if (!arrivals.try_push(a)) arrivals_dropped.fetch_add(1, std::memory_order_relaxed);
         });
     exo::NodePresence presence(participant, "plant", counters);
     presence.set_realtime_settings(exo::rt::describe(rt_report));
@@ -86,8 +243,8 @@ int main(int argc, char** argv) {
     const auto timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
     std::vector<std::string> peers = {"observer", "controller"};
     if (!no_monitor) peers.emplace_back("monitor");
-    const bool matched = measurements.wait_for_matched(2, timeout_ns) && commands.wait_for_matched(1, timeout_ns) &&
-                         (no_monitor || truths.wait_for_matched(1, timeout_ns));
+    const bool matched = measurements.wait_for_matched(1, timeout_ns) && commands.wait_for_matched(1, timeout_ns) &&
+                         (no_monitor || log.wait_for_matched(timeout_ns));
     presence.set_state(exo_msgs::PROCESS_RUNNING);
     if (!matched || !presence.wait_for_running(peers, timeout)) {
       if (exo::rt::stop_requested()) return 130;
@@ -97,108 +254,180 @@ int main(int argc, char** argv) {
       presence.set_state(exo_msgs::PROCESS_FAILED);
       return 3;
     }
-
-    const exo::PlantSimulation plant = exo::make_plant(scenario);
-    exo::PlantSimulation::State state = plant.initial_state();
-    const std::uint64_t n = scenario.sample_count();
-    const std::int64_t period_ns = std::llround(1e9 * scenario.sample_period_s());
-    std::vector<std::int64_t> publish_ns(n, 0);
-    std::vector<std::int64_t> round_trip_ns(n, -1);
-    std::cout << fmt::format("exo-plant: running '{}' {} at {:.0f} Hz for {} s on domain {} ({})\n", scenario.name,
+    if (!no_monitor) log.start();
+    std::cout << fmt::format("exo-plant: running '{}' {} at {:.0f} Hz for {} s on domain {} ({}{})\n", scenario.name,
                              lockstep ? "lockstep" : "realtime", scenario.sample_rate_hz, scenario.duration_s,
-                             participant.domain_id(), exo::rt::describe(rt_report))
+                             participant.domain_id(), exo::rt::describe(rt_report),
+                             lockstep || watchdog_ticks == 0
+                                 ? std::string()
+                                 : fmt::format(", command timeout {} ms", command_timeout_ms))
               << std::flush;
 
-    exo::rt::PeriodicTicker ticker(period_ns, exo::rt::now_ns() + 5'000'000);
-    std::uint64_t applied_seq = no_sequence;
-    constexpr std::int64_t resend_after_ns = 20'000'000;
-    std::uint64_t resends = 0;
-    exo_msgs::JointMeasurement last_measurement;
-    std::uint64_t misses = 0;
-    std::uint64_t k = 0;
+    std::uint64_t done = 0;  // samples completed (logged or given up)
     bool peer_lost = false;
-    exo::Vec2 torque = exo::Vec2::Zero();
-    for (; k < n; ++k) {
-      if (exo::rt::stop_requested()) break;
-      std::int64_t receive_ns = 0;
-      if (lockstep) {
-        // Wait for the command answering sample k−1. The control path is best effort, so a
-        // sample lost on the way is resent after resend_after_ns; the observer and the controller
-        // answer a repeated seq from their cache, so a resend never steps them twice.
-        const std::int64_t give_up = exo::rt::now_ns() + timeout_ns.count();
-        std::int64_t resend_at = exo::rt::now_ns() + resend_after_ns;
-        ReceivedCommand c;
-        while (k > 0) {
-          const std::uint32_t seen = latest_command.stores();
-          if (latest_command.load(c) && c.seq == k - 1) break;
-          if (exo::rt::stop_requested() || exo::rt::now_ns() > give_up) break;
-          if (!latest_command.wait_for_store(seen, 2'000'000) && exo::rt::now_ns() >= resend_at) {
-            (void)measurements.write(last_measurement);
-            ++resends;
-            resend_at = exo::rt::now_ns() + resend_after_ns;
-          }
+    std::uint64_t resends = 0;
+    exo::CommandWatchdog watchdog(lockstep ? 0 : watchdog_ticks);
+    std::uint64_t commands_never_received = 0;
+    std::uint64_t late_commands = 0;  // arrived after their sample was given up
+
+    if (lockstep) {
+      // y_0, then everything happens in the listener; this thread resends a sample whose answer
+      // did not come within resend_after_ns (the control path is best effort) and watches for
+      // the end, a stop signal, or a peer that is gone.
+      constexpr std::int64_t resend_after_ns = 20'000'000;
+      counters.run_start_ns.store(exo::rt::now_ns(), std::memory_order_relaxed);
+      accepting.store(true, std::memory_order_release);
+      (void)publish_measurement(plant.sample(state), no_sequence, lockstep_record);
+      constexpr std::int64_t poll_ns = 2'000'000;
+      std::int64_t last_progress_ns = exo::rt::now_ns();
+      std::int64_t last_resend_ns = 0;
+      std::uint64_t seen = 0;
+      while (!lockstep_finished.load(std::memory_order_acquire)) {
+        if (parked.load(std::memory_order_acquire)) {
+          if (!log.push(lockstep_record)) break;  // waits for room; false on a stop signal
+          parked.store(false, std::memory_order_relaxed);
+          advance_and_publish(parked_command);
+          last_progress_ns = exo::rt::now_ns();
+          continue;
         }
-        if (k > 0 && c.seq != k - 1) {
-          peer_lost = !exo::rt::stop_requested();
+        if (exo::rt::wait_for_stop(std::chrono::nanoseconds(poll_ns))) break;
+        const std::uint64_t progress = lockstep_progress.load(std::memory_order_acquire);
+        const std::int64_t now = exo::rt::now_ns();
+        if (progress != seen || parked.load(std::memory_order_acquire)) {
+          seen = progress;
+          last_progress_ns = now;
+          continue;
+        }
+        if (now - last_progress_ns > timeout_ns.count()) {
+          peer_lost = true;
           break;
         }
-        if (k > 0) {
-          torque = {c.torque_Nm[0], c.torque_Nm[1]};
-          applied_seq = c.seq;
-          receive_ns = c.receive_ns;
+        MeasurementCopy again;
+        if (now - std::max(last_progress_ns, last_resend_ns) >= resend_after_ns && last_measurement.load(again)) {
+          (void)measurements.write(measurement_of(again));
+          ++resends;
+          last_resend_ns = now;
         }
-      } else {
+      }
+      accepting.store(false, std::memory_order_release);
+      done = counters.samples_processed.load();
+    } else {
+      exo::rt::PeriodicTicker ticker(period_ns, exo::rt::now_ns() + 5'000'000);
+      PendingSamples pending;
+      std::uint64_t applied_seq = no_sequence;  // seq of the command in `torque`
+      std::uint64_t newest_arrival = no_sequence;
+      exo::Vec2 torque = exo::Vec2::Zero();
+      bool safe_state = false;
+      std::uint64_t published = 0;  // y_0 … y_{published−1} are out
+      // Attaches every command the listener took to its sample (samples below `published_end`).
+      const auto attach_arrivals = [&](std::uint64_t published_end) {
+        CommandArrival a;
+        while (arrivals.try_pop(a)) {
+          const std::uint64_t j = a.command.seq();
+          newest_arrival = j;
+          if (j < done || j >= published_end) {
+            ++late_commands;  // its sample was already given up (or a seq from nowhere)
+            continue;
+          }
+          exo_msgs::SampleLog& r = pending.at(j);
+          r.command(a.command);
+          r.command_receive_ns(a.receive_ns);
+          r.loop_round_trip_ns(a.receive_ns - r.plant_publish_ns());
+          r.command_received(true);
+          round_trip_ns[j] = r.loop_round_trip_ns();
+        }
+      };
+      accepting.store(true, std::memory_order_release);
+      // Tick k: judge the command for k−1, log what is complete, advance, publish y_k. Ticks past
+      // the last sample only wait (at most grace_ticks) for the last commands.
+      for (std::uint64_t k = 0; done < n; ++k) {
+        if (exo::rt::stop_requested()) break;
         (void)ticker.wait_next();
-        ReceivedCommand c;
-        if (k > 0) {
-          if (latest_command.load(c)) {
+        if (k > 0 && k <= n) {
+          ReceivedCommand c;
+          if (latest_command.load(c) && (applied_seq == no_sequence || c.seq > applied_seq)) {
             torque = {c.torque_Nm[0], c.torque_Nm[1]};  // zero-order hold of the newest command
             applied_seq = c.seq;
           }
+          exo_msgs::SampleLog& previous = pending.at(k - 1);
           if (applied_seq == k - 1) {
-            receive_ns = c.receive_ns;
+            previous.command_on_time(true);
           } else {
             ++misses;
             counters.deadline_misses.store(misses, std::memory_order_relaxed);
           }
+          previous.deadline_misses(misses);
+          safe_state = watchdog.at_tick(k, applied_seq != no_sequence, applied_seq);
+          counters.watchdog_trips.store(watchdog.trips(), std::memory_order_relaxed);
+          previous.watchdog_trips(watchdog.trips());
         }
+        attach_arrivals(std::min(k, n));
+        // Samples are logged in order, once judged (tick j+1 passed) and either answered, or
+        // overtaken by a newer answer (the listener drops older ones), or past their grace.
+        while (done < std::min(k, n)) {
+          exo_msgs::SampleLog& r = pending.at(done);
+          const bool overtaken = newest_arrival != no_sequence && newest_arrival >= done;
+          if (!r.command_received() && !overtaken && k - done < grace_ticks) break;
+          if (!r.command_received()) ++commands_never_received;
+          if (!no_monitor) (void)log.push(r);
+          ++done;
+          counters.samples_processed.store(done, std::memory_order_relaxed);
+          counters.last_seq.store(done - 1, std::memory_order_relaxed);
+        }
+        if (k >= n) {
+          if (k - n >= grace_ticks) break;
+          continue;
+        }
+        if (k > 0) plant.advance(state, safe_state ? exo::CommandWatchdog::safe_torque() : torque);
+        const std::int64_t published_ns = publish_measurement(plant.sample(state), applied_seq, pending.at(k));
+        published = k + 1;
+        if (k == 0) counters.run_start_ns.store(published_ns, std::memory_order_relaxed);
       }
-      if (k > 0) {
-        plant.advance(state, torque);
-        if (receive_ns != 0) round_trip_ns[k - 1] = receive_ns - publish_ns[k - 1];
+      accepting.store(false, std::memory_order_release);
+      if (done < n) {  // stopped: the log still gets every sample that was answered, up to the first that was not
+        attach_arrivals(published);
+        while (done < published && pending.at(done).command_received()) {
+          if (!no_monitor) (void)log.push(pending.at(done));
+          ++done;
+        }
+        counters.samples_processed.store(done, std::memory_order_relaxed);
+        if (done > 0) counters.last_seq.store(done - 1, std::memory_order_relaxed);
       }
-      const exo::PlantSample sample = plant.sample(state);
-      exo_msgs::JointMeasurement m = exo::wire::measurement(sample, applied_seq);
-      publish_ns[k] = exo::rt::now_ns();
-      m.plant_publish_ns(publish_ns[k]);
-      (void)measurements.write(m);
-      last_measurement = m;
-
-      exo_msgs::PlantTruth t = exo::wire::truth(sample);
-      t.deadline_misses(misses);
-      t.plant_publish_ns(publish_ns[k]);
-      t.plant_receive_ns(receive_ns);
-      t.loop_round_trip_ns(k > 0 ? round_trip_ns[k - 1] : -1);
-      (void)truths.write(t);
-      counters.samples_processed.store(k + 1, std::memory_order_relaxed);
-      counters.last_seq.store(k, std::memory_order_relaxed);
+      counters.run_end_ns.store(exo::rt::now_ns(), std::memory_order_relaxed);
     }
 
-    const bool interrupted = k < n && !peer_lost;
+    log.finish();  // every record pushed is published before the FINISHED status
+    const bool interrupted = done < n && !peer_lost;
     presence.set_state(peer_lost ? exo_msgs::PROCESS_FAILED : exo_msgs::PROCESS_FINISHED);
     // Keep the writers alive until the monitor has its data (reliable resends in lockstep).
     if (!no_monitor && !interrupted) exo::linger_for_monitor(presence);
 
     const exo::LatencySummary rtt = exo::summarize_latencies_ns(round_trip_ns);
+    const double run_s = static_cast<double>(counters.run_end_ns.load() - counters.run_start_ns.load()) * 1e-9;
+    std::string tail;
+    if (lockstep) {
+      tail = fmt::format(", {} resends, {:.0f} samples/s", resends, run_s > 0 ? static_cast<double>(done) / run_s : 0.0);
+    } else {
+      tail = fmt::format(", {} commands never received, {} late, watchdog {} ticks in {} episode(s)",
+                         commands_never_received, late_commands, watchdog.trips(), watchdog.episodes());
+    }
+    if (log.records_dropped() + arrivals_dropped.load() > 0) {
+      tail += fmt::format(", log records dropped {} (+{} commands)", log.records_dropped(), arrivals_dropped.load());
+    }
     std::cout << fmt::format(
-                     "exo-plant: {} {} samples, deadline misses {} ({:.3f} %), loop round trip p50 {:.1f} µs, p99 {:.1f} "
-                     "µs, max {:.1f} µs (plant clock, {} samples){}\n",
-                     interrupted ? "stopped after" : (peer_lost ? "LOST THE CONTROLLER after" : "finished"), k, misses,
-                     k > 0 ? 100.0 * static_cast<double>(misses) / static_cast<double>(k) : 0.0, rtt.p50_us, rtt.p99_us,
-                     rtt.max_us, rtt.samples, lockstep ? fmt::format(", {} resends", resends) : std::string())
+                     "exo-plant: {} {} samples in {:.2f} s, deadline misses {} ({:.3f} %), loop round trip p50 {:.1f} "
+                     "µs, p99 {:.1f} µs, max {:.1f} µs (plant clock, {} samples){}\n",
+                     interrupted ? "stopped after" : (peer_lost ? "LOST THE CONTROLLER after" : "finished"), done, run_s,
+                     misses, done > 0 ? 100.0 * static_cast<double>(misses) / static_cast<double>(done) : 0.0,
+                     rtt.p50_us, rtt.p99_us, rtt.max_us, rtt.samples, tail)
               << std::flush;
+    if (watchdog.trips() > 0) {
+      std::cerr << "exo-plant: warning: the command watchdog applied the safe torque for " << watchdog.trips()
+                << " tick(s) in " << watchdog.episodes() << " episode(s) (no new command for " << command_timeout_ms
+                << " ms)\n";
+    }
     if (peer_lost) {
-      std::cerr << "exo-plant: error: no command for sample " << (k - 1) << " within " << options.peer_timeout_s << " s\n";
+      std::cerr << "exo-plant: error: no command for sample " << done << " within " << options.peer_timeout_s << " s\n";
       return 4;
     }
     return interrupted ? 130 : 0;

@@ -2,7 +2,7 @@
 # The distributed system's benchmark (issue 3): from one run each, the real-time loop latency
 # percentiles and deadline misses at 1 kHz and 10 kHz, next to a bare Fast DDS 3-hop chain with
 # the same QoS, transport and real-time options measured in the same invocation (the floor), as
-# ratios; and lockstep throughput next to exo-sim's. Also the core Google Benchmark figures.
+# ratios; and lockstep throughput next to the same chain run back to back (its floor) and exo-sim.
 # Usage: scripts/benchmark.sh [--untuned] [--duration S]    (builds first; ~2 minutes)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -53,6 +53,10 @@ for rate in 1000 10000; do
   run_system "$out/bench-$rate.yaml" realtime "$out/rt-$rate"
 done
 "$bin/exo-sim" scenarios/nominal.yaml -o "$out/sim" -q
+# Lockstep's floor: the same bare chain back to back (the plant writes y_{k+1} from the listener
+# of command k), as many samples as the nominal run.
+"$bin/exo-dds-floor" --back-to-back --rate-hz 1000 --duration-s 20 --domain "$domain" "${floor_flags[@]}" 2>/dev/null |
+  grep '^{"benchmark":"dds_floor"' | tail -1 > "$out/floor-lockstep.json"
 start=$(date +%s.%N)
 run_system scenarios/nominal.yaml lockstep "$out/lockstep"
 end=$(date +%s.%N)
@@ -76,9 +80,17 @@ for rate in (1000, 10000):
           f"{sl['p99_9_us']/fl['p99.9']:>9.2f}{sl['max_us']/fl['max']:>10.2f}")
 sim = json.load(open(f"{out}/sim/summary.json"))
 lock = json.load(open(f"{out}/lockstep/summary.json"))
+floor_lock = json.load(open(f"{out}/floor-lockstep.json"))
 sim_rate = sim["samples"] / sim["wall_time_s"]
-lock_rate = lock["samples"] / (end - start)
-print(f"\nlockstep throughput: {lock_rate:,.0f} samples/s over {lock['samples']} samples "
-      f"(wall time incl. start-up {end-start:.2f} s); exo-sim {sim_rate:,.0f} samples/s; ratio {lock_rate/sim_rate:.4f}")
-print(json.dumps({"benchmark": "exo_system", "lockstep_samples_per_s": lock_rate, "sim_samples_per_s": sim_rate}))
+run_rate = lock["plant"]["samples_per_s"]  # the plant's clock, y_0 written .. last sample complete
+wall_rate = lock["samples"] / (end - start)
+floor_rate = floor_lock["samples_per_s"]
+loop = lock["latency"]["loop_round_trip"]
+print(f"\nlockstep, nominal (20 000 samples, monitor logging all):")
+print(f"  exo system          {run_rate:>9,.0f} samples/s over the run ({lock['plant']['run_wall_s']:.2f} s), "
+      f"loop p50 {loop['p50_us']:.1f} µs; {wall_rate:,.0f} samples/s with start-up and shutdown ({end - start:.2f} s)")
+print(f"  floor, back to back {floor_rate:>9,.0f} samples/s, loop p50 {floor_lock['loop_us']['p50']:.1f} µs")
+print(f"  ratio system / floor {run_rate / floor_rate:.2f}; exo-sim (one process) {sim_rate:,.0f} samples/s")
+print(json.dumps({"benchmark": "exo_system", "lockstep_samples_per_s": run_rate, "lockstep_wall_samples_per_s": wall_rate,
+                  "floor_back_to_back_samples_per_s": floor_rate, "sim_samples_per_s": sim_rate}))
 PY

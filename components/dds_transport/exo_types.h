@@ -28,15 +28,9 @@ struct TopicTraits<exo_msgs::TorqueCommand> {
 };
 
 template <>
-struct TopicTraits<exo_msgs::PlantTruth> {
-  using PubSubType = exo_msgs::PlantTruthPubSubType;
-  static constexpr const char* topic_name = topic::plant_truth;
-};
-
-template <>
-struct TopicTraits<exo_msgs::Reference> {
-  using PubSubType = exo_msgs::ReferencePubSubType;
-  static constexpr const char* topic_name = topic::reference;
+struct TopicTraits<exo_msgs::SampleLogBatch> {
+  using PubSubType = exo_msgs::SampleLogBatchPubSubType;
+  static constexpr const char* topic_name = topic::sample_log;
 };
 
 template <>

@@ -11,27 +11,20 @@ namespace exo::dds {
 inline constexpr std::string_view topic_prefix = "exo/";
 
 namespace topic {
-inline constexpr char joint_measurement[] = "exo/joint_measurement";  ///< plant -> observer, controller
-inline constexpr char state_estimate[] = "exo/state_estimate";        ///< observer -> controller
-inline constexpr char torque_command[] = "exo/torque_command";        ///< controller -> plant
-inline constexpr char plant_truth[] = "exo/plant_truth";              ///< plant -> monitor
-inline constexpr char reference[] = "exo/reference";                  ///< controller -> monitor
+// The loop: one writer and one reader per hop (docs/dds.md, "One writer per hop").
+inline constexpr char joint_measurement[] = "exo/joint_measurement";  ///< plant -> observer
+inline constexpr char state_estimate[] = "exo/state_estimate";        ///< observer -> controller (carries y_k)
+inline constexpr char torque_command[] = "exo/torque_command";        ///< controller -> plant (carries the estimate)
+// Off the loop.
+inline constexpr char sample_log[] = "exo/sample_log";                ///< plant -> monitor, SampleLogBatch
 inline constexpr char process_status[] = "exo/process_status";        ///< every process -> monitor, launcher
-// The monitor's copies of the control path's samples, written after the control write on a
-// stream with the monitor's QoS (reliable in lockstep, best effort in real time), so the control
-// topics carry only the control path's readers.
-inline constexpr char monitor_state_estimate[] = "exo/monitor/state_estimate";  ///< observer -> monitor
-inline constexpr char monitor_torque_command[] = "exo/monitor/torque_command";  ///< controller -> monitor
 }  // namespace topic
 
 static_assert(std::string_view{topic::joint_measurement}.starts_with(topic_prefix));
 static_assert(std::string_view{topic::state_estimate}.starts_with(topic_prefix));
 static_assert(std::string_view{topic::torque_command}.starts_with(topic_prefix));
-static_assert(std::string_view{topic::plant_truth}.starts_with(topic_prefix));
-static_assert(std::string_view{topic::reference}.starts_with(topic_prefix));
+static_assert(std::string_view{topic::sample_log}.starts_with(topic_prefix));
 static_assert(std::string_view{topic::process_status}.starts_with(topic_prefix));
-static_assert(std::string_view{topic::monitor_state_estimate}.starts_with(topic_prefix));
-static_assert(std::string_view{topic::monitor_torque_command}.starts_with(topic_prefix));
 
 /// Profile names in idl/qos_profiles.xml (docs/dds.md explains each).
 namespace profile {
@@ -39,15 +32,15 @@ inline constexpr char participant[] = "exo_participant";
 // realtime control path (measurement, estimate, command): best effort, KEEP_LAST 1, data-sharing
 inline constexpr char control_writer[] = "control_writer";
 inline constexpr char control_reader[] = "control_reader";
-// lockstep control path: reliable KEEP_ALL, nothing lost
+// reliable KEEP_ALL control path: not used by the processes (the floor's --qos lockstep, tests)
 inline constexpr char lockstep_writer[] = "lockstep_writer";
 inline constexpr char lockstep_reader[] = "lockstep_reader";
-// monitor streams in realtime: never make a control-path writer wait
-inline constexpr char monitor_stream_writer[] = "monitor_stream_writer";  ///< PlantTruth, Reference
-inline constexpr char monitor_reader[] = "monitor_reader";                ///< every monitor subscription
-// monitor streams in lockstep: reliable, nothing lost
-inline constexpr char lockstep_monitor_writer[] = "lockstep_monitor_writer";
-inline constexpr char lockstep_monitor_reader[] = "lockstep_monitor_reader";
+// the plant's sample log to the monitor: best effort in real time (a stopped monitor loses
+// batches, never delays anything), reliable in lockstep (nothing lost; a slow monitor slows the run)
+inline constexpr char sample_log_writer[] = "sample_log_writer";
+inline constexpr char sample_log_reader[] = "sample_log_reader";
+inline constexpr char lockstep_sample_log_writer[] = "lockstep_sample_log_writer";
+inline constexpr char lockstep_sample_log_reader[] = "lockstep_sample_log_reader";
 // heartbeats
 inline constexpr char status_writer[] = "status_writer";
 inline constexpr char status_reader[] = "status_reader";

@@ -58,11 +58,11 @@ NodeProfiles profiles_for(RunMode mode) noexcept {
   // lockstep gets its no-loss guarantee from the plant resending sample k until the command for k
   // arrives, with the observer and the controller answering a repeated seq from a cache.
   if (mode == RunMode::lockstep) {
-    return {dds::profile::control_writer, dds::profile::control_reader, dds::profile::lockstep_monitor_writer,
-            dds::profile::lockstep_monitor_reader};
+    return {dds::profile::control_writer, dds::profile::control_reader, dds::profile::lockstep_sample_log_writer,
+            dds::profile::lockstep_sample_log_reader};
   }
-  return {dds::profile::control_writer, dds::profile::control_reader, dds::profile::monitor_stream_writer,
-          dds::profile::monitor_reader};
+  return {dds::profile::control_writer, dds::profile::control_reader, dds::profile::sample_log_writer,
+          dds::profile::sample_log_reader};
 }
 
 void PeerStatuses::update(const exo_msgs::ProcessStatus& status) {
@@ -131,6 +131,9 @@ void NodePresence::publish() {
   s.stale_inputs(counters_.stale_inputs.load());
   s.lost_samples(counters_.lost_samples.load());
   s.last_seq(counters_.last_seq.load());
+  s.watchdog_trips(counters_.watchdog_trips.load());
+  s.run_start_ns(counters_.run_start_ns.load());
+  s.run_end_ns(counters_.run_end_ns.load());
   s.timestamp_ns(rt::now_ns());
   s.pid(static_cast<std::int32_t>(getpid()));
   s.state(static_cast<exo_msgs::ProcessState>(state_.load()));

@@ -46,12 +46,12 @@ Scenario load_node_scenario(const NodeOptions& options);
 rt::RealtimeOptions realtime_options(const NodeOptions& options);
 /// The participant settings of process `name` from its command line (domain, QoS file).
 dds::ParticipantOptions participant_options(const std::string& name, const NodeOptions& options);
-/// The QoS profile names of the control path and the monitor streams for a run mode.
+/// The QoS profile names of the control path and of the plant's sample log for a run mode.
 struct NodeProfiles {
   const char* control_writer;
   const char* control_reader;
-  const char* monitor_writer;
-  const char* monitor_reader;
+  const char* log_writer;
+  const char* log_reader;
 };
 NodeProfiles profiles_for(RunMode mode) noexcept;
 
@@ -63,6 +63,9 @@ struct NodeCounters {
   std::atomic<std::uint64_t> stale_inputs{0};
   std::atomic<std::uint64_t> lost_samples{0};
   std::atomic<std::uint64_t> last_seq{0};
+  std::atomic<std::uint64_t> watchdog_trips{0};
+  std::atomic<std::int64_t> run_start_ns{0};  ///< this process's clock; 0: not started
+  std::atomic<std::int64_t> run_end_ns{0};    ///< this process's clock; 0: not ended
 };
 
 /// The latest status of every process on the domain, by name.

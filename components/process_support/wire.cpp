@@ -105,9 +105,7 @@ exo_msgs::TorqueCommand command(const exo_msgs::StateEstimate& e, const ControlO
   c.reference_velocity_rad_s(arr<2>(control.reference.velocity_rad_s));
   c.reference_acceleration_rad_s2(arr<2>(control.reference.acceleration_rad_s2));
   c.saturated(control.saturated);
-  c.plant_publish_ns(e.plant_publish_ns());
-  c.observer_receive_ns(e.observer_receive_ns());
-  c.observer_publish_ns(e.observer_publish_ns());
+  c.estimate(e);
   return c;
 }
 
@@ -148,24 +146,13 @@ PlantSample plant_sample(const exo_msgs::PlantTruth& t) noexcept {
   return s;
 }
 
-exo_msgs::Reference reference(std::uint64_t seq, double t_s, const Reference& r) {
-  exo_msgs::Reference out;
-  out.seq(seq);
-  out.t_s(t_s);
-  out.position_rad(arr<2>(r.position_rad));
-  out.velocity_rad_s(arr<2>(r.velocity_rad_s));
-  out.acceleration_rad_s2(arr<2>(r.acceleration_rad_s2));
-  return out;
-}
-
-SampleRecord record(const exo_msgs::PlantTruth& truth, const exo_msgs::StateEstimate& estimate,
-                    const exo_msgs::TorqueCommand& command) noexcept {
+SampleRecord record(const exo_msgs::SampleLog& log) noexcept {
   SampleRecord r;
-  r.plant = plant_sample(truth);
+  r.plant = plant_sample(log.truth());
   r.k = r.plant.k;
   r.t_s = r.plant.t_s;
-  r.observer = observer_output(estimate);
-  r.control = control_output(command);
+  r.observer = observer_output(log.command().estimate());
+  r.control = control_output(log.command());
   return r;
 }
 

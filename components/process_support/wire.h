@@ -23,6 +23,7 @@ StateEstimate feedback_estimate(const exo_msgs::StateEstimate& e) noexcept;
 /// Back to the per-observer layout of SampleRecord (cascade / ekf by kind).
 ObserverNode::Output observer_output(const exo_msgs::StateEstimate& e) noexcept;
 
+/// The command answering estimate e; it carries e (docs/dds.md, "One writer per hop").
 exo_msgs::TorqueCommand command(const exo_msgs::StateEstimate& e, const ControlOutput& control);
 ControlOutput control_output(const exo_msgs::TorqueCommand& c) noexcept;
 Vec2 torque(const exo_msgs::TorqueCommand& c) noexcept;
@@ -30,11 +31,9 @@ Vec2 torque(const exo_msgs::TorqueCommand& c) noexcept;
 exo_msgs::PlantTruth truth(const PlantSample& sample);
 PlantSample plant_sample(const exo_msgs::PlantTruth& t) noexcept;
 
-exo_msgs::Reference reference(std::uint64_t seq, double t_s, const Reference& r);
-
-/// The record exo-sim logs for sample k, rebuilt from the three samples that carry it.
-SampleRecord record(const exo_msgs::PlantTruth& truth, const exo_msgs::StateEstimate& estimate,
-                    const exo_msgs::TorqueCommand& command) noexcept;
+/// The record exo-sim logs for sample k, rebuilt from the plant's log of it (the truth, and the
+/// command with the estimate it carries). Meaningful when log.command_received().
+SampleRecord record(const exo_msgs::SampleLog& log) noexcept;
 
 /// True if every double of the sample is finite (inputs are checked, not trusted).
 bool finite(const exo_msgs::JointMeasurement& m) noexcept;

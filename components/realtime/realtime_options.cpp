@@ -1,6 +1,7 @@
 #include "realtime/realtime_options.h"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <unistd.h>
@@ -142,6 +143,22 @@ void release_cpu_dma_latency() noexcept {
     close(dma_latency_fd);
     dma_latency_fd = -1;
   }
+}
+
+bool make_current_thread_background(const std::vector<int>& control_cpus) noexcept {
+  const sched_param normal{};
+  bool ok = pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal) == 0;
+  // The set of CPUs this process may use at all (its cpuset), minus the control CPUs.
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  const long online = sysconf(_SC_NPROCESSORS_ONLN);
+  for (long cpu = 0; cpu < online && cpu < CPU_SETSIZE; ++cpu) CPU_SET(static_cast<int>(cpu), &allowed);
+  for (int cpu : control_cpus) {
+    if (cpu >= 0 && cpu < CPU_SETSIZE) CPU_CLR(cpu, &allowed);
+  }
+  if (CPU_COUNT(&allowed) == 0) return ok;  // nowhere else to go: share the control CPUs
+  ok = pthread_setaffinity_np(pthread_self(), sizeof allowed, &allowed) == 0 && ok;
+  return ok;
 }
 
 std::string describe(const RealtimeReport& report) {

@@ -12,4 +12,9 @@ if(TARGET exo::dds_transport AND TARGET exo::realtime)
   # of its own; the figures come from full runs (docs/dds.md).
   add_test(NAME benchmark.dds_floor.smoke COMMAND exo-dds-floor --rate-hz 1000 --duration-s 0.5 --warmup-s 0.1 --domain 219)
   set_tests_properties(benchmark.dds_floor.smoke PROPERTIES LABELS bench TIMEOUT 120)
+  # Back to back (lockstep's floor): every sample answered, a throughput printed.
+  add_test(NAME benchmark.dds_floor.back_to_back_smoke
+    COMMAND exo-dds-floor --back-to-back --rate-hz 1000 --duration-s 0.5 --warmup-s 0.1 --domain 218)
+  set_tests_properties(benchmark.dds_floor.back_to_back_smoke PROPERTIES LABELS bench TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "\"never_answered\":0,.*\"back_to_back\":true,\"samples_per_s\":[1-9]")
 endif()

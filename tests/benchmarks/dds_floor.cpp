@@ -55,6 +55,7 @@ struct FloorOptions {
   bool lock_memory = false;
   bool dma_latency = false;
   bool with_monitor = false;
+  bool back_to_back = false;  // lockstep's floor: y_{k+1} from the listener of command k, no ticker
   double pause_monitor_s = 0.0;
   double match_timeout_s = 20.0;
 };
@@ -176,10 +177,6 @@ int run_controller(const FloorOptions& options) {
   StatusPublisher status(participant, "controller");
   status.publish(exo_msgs::PROCESS_STARTING, 0);
   exo::dds::Writer<exo_msgs::TorqueCommand> commands(participant, profiles.writer);
-  // Same topology as the system: the controller also reads the measurement (y_k) directly.
-  exo_msgs::JointMeasurement latest_measurement;
-  exo::dds::Reader<exo_msgs::JointMeasurement> measurements(
-      participant, profiles.reader, [&](const exo_msgs::JointMeasurement& y) { latest_measurement = y; });
   exo_msgs::TorqueCommand command;
   std::atomic<std::uint64_t> processed{0};
   std::atomic<std::uint64_t> allocations{0};
@@ -187,9 +184,7 @@ int run_controller(const FloorOptions& options) {
       participant, profiles.reader, [&](const exo_msgs::StateEstimate& x_hat) {
         command.controller_receive_ns(now_ns());
         command.seq(x_hat.seq());
-        command.plant_publish_ns(x_hat.plant_publish_ns());
-        command.observer_receive_ns(x_hat.observer_receive_ns());
-        command.observer_publish_ns(x_hat.observer_publish_ns());
+        command.estimate(x_hat);  // as the system's command carries its estimate
         command.controller_publish_ns(now_ns());
         {
           const exo::testing::AllocationGuard guard;
@@ -199,8 +194,7 @@ int run_controller(const FloorOptions& options) {
         processed.fetch_add(1, std::memory_order_relaxed);
       });
   const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(options.match_timeout_s));
-  if (!estimates.wait_for_matched(1, timeout) || !commands.wait_for_matched(1, timeout) ||
-      !measurements.wait_for_matched(1, timeout)) {
+  if (!estimates.wait_for_matched(1, timeout) || !commands.wait_for_matched(1, timeout)) {
     std::cerr << "controller: peers did not match within " << options.match_timeout_s << " s\n";
     status.publish(exo_msgs::PROCESS_FAILED, 0);
     return 2;
@@ -214,18 +208,18 @@ int run_controller(const FloorOptions& options) {
   return 0;
 }
 
-/// Subscribes to the three control topics like exo-monitor does (monitor_reader profile) and
+/// Subscribes to the three control topics like exo-monitor does (a best-effort deep reader, the sample-log profile) and
 /// counts; used to check that a stopped monitor does not disturb the loop.
 int run_monitor(const FloorOptions& options) {
   exo::dds::DdsParticipant participant(participant_options(options, "monitor"));
   StatusPublisher status(participant, "monitor");
   std::atomic<std::uint64_t> counts[3] = {0, 0, 0};
   exo::dds::Reader<exo_msgs::JointMeasurement> measurements(
-      participant, exo::dds::profile::monitor_reader, [&](const exo_msgs::JointMeasurement&) { ++counts[0]; });
+      participant, exo::dds::profile::sample_log_reader, [&](const exo_msgs::JointMeasurement&) { ++counts[0]; });
   exo::dds::Reader<exo_msgs::StateEstimate> estimates(
-      participant, exo::dds::profile::monitor_reader, [&](const exo_msgs::StateEstimate&) { ++counts[1]; });
+      participant, exo::dds::profile::sample_log_reader, [&](const exo_msgs::StateEstimate&) { ++counts[1]; });
   exo::dds::Reader<exo_msgs::TorqueCommand> commands(
-      participant, exo::dds::profile::monitor_reader, [&](const exo_msgs::TorqueCommand&) { ++counts[2]; });
+      participant, exo::dds::profile::sample_log_reader, [&](const exo_msgs::TorqueCommand&) { ++counts[2]; });
   const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(options.match_timeout_s));
   if (!measurements.wait_for_matched(1, timeout) || !estimates.wait_for_matched(1, timeout) ||
       !commands.wait_for_matched(1, timeout)) {
@@ -319,6 +313,17 @@ int run_plant(const FloorOptions& options, pid_t monitor_pid) {
         }
       });
   exo::dds::Writer<exo_msgs::JointMeasurement> measurements(participant, profiles.writer);
+  exo_msgs::JointMeasurement next_y;  // back to back: written by the command listener
+  next_y.applied_command_seq(exo::dds::no_sequence);
+  std::atomic<std::uint64_t> newest_written{0};
+  const auto write_measurement = [&](exo_msgs::JointMeasurement& m, std::uint64_t k) {
+    m.seq(k);
+    m.t_s(static_cast<double>(k) / options.rate_hz);
+    publish_ns[k] = now_ns();
+    m.plant_publish_ns(publish_ns[k]);
+    newest_written.store(k, std::memory_order_release);
+    return measurements.write(m);
+  };
   exo::dds::Reader<exo_msgs::TorqueCommand> commands(
       participant, profiles.reader, [&](const exo_msgs::TorqueCommand& u) {
         const std::int64_t now = now_ns();
@@ -326,19 +331,25 @@ int run_plant(const FloorOptions& options, pid_t monitor_pid) {
         if (k >= sample_count || receive_ns[k].load(std::memory_order_relaxed) != 0) {
           return;
         }
-        hop_plant_observer[k] = u.observer_receive_ns() - u.plant_publish_ns();
-        hop_observer_compute[k] = u.observer_publish_ns() - u.observer_receive_ns();
-        hop_observer_controller[k] = u.controller_receive_ns() - u.observer_publish_ns();
+        if (options.back_to_back && k + 1 < sample_count) {
+          (void)write_measurement(next_y, k + 1);  // before the bookkeeping: it is the critical path
+        }
+        const auto& e = u.estimate();
+        hop_plant_observer[k] = e.observer_receive_ns() - e.plant_publish_ns();
+        hop_observer_compute[k] = e.observer_publish_ns() - e.observer_receive_ns();
+        hop_observer_controller[k] = u.controller_receive_ns() - e.observer_publish_ns();
         hop_controller_plant[k] = now - u.controller_publish_ns();
         receive_ns[k].store(now, std::memory_order_release);
       });
 
   // Best-effort samples written before a reader matched are dropped: start only when every
   // reader matched and every peer said it is RUNNING (it matched its own peers).
+  // Readers of the measurement: the observer (and the probe monitor, if any), as in the system.
   const int expected_peers = 2 + (monitor_pid > 0 ? 1 : 0);
+  const int measurement_readers = 1 + (monitor_pid > 0 ? 1 : 0);
   const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(options.match_timeout_s));
   const std::int64_t give_up = now_ns() + timeout.count();
-  if (!measurements.wait_for_matched(expected_peers, timeout) || !commands.wait_for_matched(1, timeout)) {
+  if (!measurements.wait_for_matched(measurement_readers, timeout) || !commands.wait_for_matched(1, timeout)) {
     std::cerr << "plant: peers did not match within " << options.match_timeout_s << " s\n";
     return 2;
   }
@@ -363,7 +374,34 @@ int run_plant(const FloorOptions& options, pid_t monitor_pid) {
   std::uint64_t write_allocations = 0;  // heap allocations inside write() after the warm-up
   exo::rt::PeriodicTicker ticker(period_ns, now_ns() + 10 * period_ns);
   std::uint64_t k = 0;
-  for (; k <= sample_count && !exo::rt::stop_requested(); ++k) {
+  double samples_per_s = 0.0;
+  if (options.back_to_back) {
+    // y_0, then every y_{k+1} comes from the listener of command k. A sample lost on the way
+    // (best effort) is written again after 20 ms without progress; lockstep's plant does the same.
+    (void)write_measurement(y, 0);
+    written = 1;
+    std::uint64_t last_seen = 0;
+    auto last_progress = std::chrono::steady_clock::now();
+    while (receive_ns[sample_count - 1].load(std::memory_order_acquire) == 0 && !exo::rt::stop_requested()) {
+      std::this_thread::sleep_for(2ms);  // as exo-plant's lockstep main thread polls
+      const std::uint64_t newest = newest_written.load(std::memory_order_acquire);
+      if (newest != last_seen) {
+        last_seen = newest;
+        last_progress = std::chrono::steady_clock::now();
+      } else if (std::chrono::steady_clock::now() - last_progress > 20ms) {
+        if (std::chrono::steady_clock::now() - last_progress > timeout) break;
+        y.seq(newest);
+        (void)measurements.write(y);
+      }
+    }
+    k = newest_written.load() + 1;
+    const std::int64_t first = publish_ns[warmup_count];
+    const std::int64_t last = receive_ns[sample_count - 1].load();
+    if (last > first) {
+      samples_per_s = static_cast<double>(sample_count - warmup_count) / (static_cast<double>(last - first) * 1e-9);
+    }
+  }
+  for (; !options.back_to_back && k <= sample_count && !exo::rt::stop_requested(); ++k) {
     const auto tick = ticker.wait_next();
     // Tick k: was the command for k−1 in?
     if (k > 0 && k - 1 >= warmup_count) {
@@ -415,8 +453,10 @@ int run_plant(const FloorOptions& options, pid_t monitor_pid) {
   const Percentiles loop_p = percentiles(loop);
   const double miss_pct = judged > 0 ? 100.0 * static_cast<double>(misses) / static_cast<double>(judged) : 0.0;
 
-  std::printf("dds_floor: %.0f Hz, %.1f s, qos=%s, %s\n", options.rate_hz, options.duration_s, options.qos.c_str(),
-              exo::rt::describe(rt).c_str());
+  std::printf("dds_floor: %s, %.1f s, qos=%s, %s\n",
+              options.back_to_back ? "back to back (lockstep)" : (std::to_string(options.rate_hz) + " Hz").c_str(),
+              options.duration_s, options.qos.c_str(), exo::rt::describe(rt).c_str());
+  if (options.back_to_back) std::printf("  throughput: %.0f samples/s\n", samples_per_s);
   std::printf("  loop round trip (plant clock) us: p50 %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  max %.1f  (n=%zu)\n",
               loop_p.p50_us, loop_p.p90_us, loop_p.p99_us, loop_p.p999_us, loop_p.max_us, loop_p.count);
   std::printf("  deadline misses: %llu of %llu (%.3f %%), never answered: %llu, ticker overruns: %llu, write failures: %llu, "
@@ -429,14 +469,16 @@ int run_plant(const FloorOptions& options, pid_t monitor_pid) {
       "\"qos\":\"%s\",\"realtime\":{\"fifo_priority\":%d,\"cpu_affinity\":%s,\"memory_locked\":%s,\"cpu_dma_latency_zero\":%s},"
       "\"loop_us\":%s,\"hops_us\":{\"plant_to_observer\":%s,\"observer_turnaround\":%s,\"observer_to_controller\":%s,"
       "\"controller_to_plant\":%s,\"plant_write_call\":%s},\"deadline_misses\":%llu,\"miss_percent\":%.4f,\"never_answered\":%llu,"
-      "\"ticker_overruns\":%llu,\"write_failures\":%llu,\"plant_write_allocations\":%llu}\n",
+      "\"ticker_overruns\":%llu,\"write_failures\":%llu,\"plant_write_allocations\":%llu,\"back_to_back\":%s,"
+      "\"samples_per_s\":%.1f}\n",
       options.rate_hz, options.duration_s, static_cast<unsigned long long>(warmup_count),
       static_cast<unsigned long long>(judged), options.qos.c_str(), rt.fifo_priority, json_array(rt.cpu_affinity).c_str(),
       rt.memory_locked ? "true" : "false", rt.cpu_dma_latency_zero ? "true" : "false", json(loop_p).c_str(),
       json(percentiles(hop1)).c_str(), json(percentiles(hop_compute)).c_str(), json(percentiles(hop2)).c_str(),
       json(percentiles(hop3)).c_str(), json(percentiles(write_cost)).c_str(), static_cast<unsigned long long>(misses), miss_pct,
       static_cast<unsigned long long>(lost), static_cast<unsigned long long>(ticker.overruns()),
-      static_cast<unsigned long long>(write_failures), static_cast<unsigned long long>(write_allocations));
+      static_cast<unsigned long long>(write_failures), static_cast<unsigned long long>(write_allocations),
+      options.back_to_back ? "true" : "false", samples_per_s);
   std::fflush(stdout);
   return exo::rt::stop_requested() ? 130 : 0;
 }
@@ -495,6 +537,8 @@ int main(int argc, char** argv) {
   app.add_option("--cpus", options.cpus, "CPU affinity list, e.g. 0 or 0-1");
   app.add_flag("--lock-memory", options.lock_memory, "mlockall");
   app.add_flag("--dma-latency", options.dma_latency, "hold /dev/cpu_dma_latency at 0");
+  app.add_flag("--back-to-back", options.back_to_back,
+               "lockstep's floor: the plant writes y_{k+1} as soon as command k is in (no ticker); reports samples/s");
   app.add_flag("--with-monitor", options.with_monitor, "role=all: also fork a monitor subscribing to the control topics");
   app.add_option("--pause-monitor-s", options.pause_monitor_s, "SIGSTOP the monitor this long mid-run (needs --with-monitor)");
   app.add_option("--match-timeout-s", options.match_timeout_s, "how long to wait for peers");

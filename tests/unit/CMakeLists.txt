@@ -7,9 +7,12 @@ add_subdirectory(sliding_mode_control)
 add_subdirectory(metrics)
 add_subdirectory(scenario)
 add_subdirectory(closed_loop)
+add_subdirectory(safety)
 
 # Issue 3: real-time helpers and the Fast DDS transport layer.
 add_subdirectory(realtime)
 if(EXO_BUILD_DDS)
   add_subdirectory(dds_transport)
+  add_subdirectory(process_support)
+  add_subdirectory(monitor)
 endif()

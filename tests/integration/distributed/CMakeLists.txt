@@ -31,3 +31,5 @@ exo_distributed_test(sigint 90
   ${dist_dir}/sigint_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 120 140)
 exo_distributed_test(monitor_pause 90
   ${dist_dir}/monitor_pause_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 160)
+exo_distributed_test(watchdog 90
+  ${dist_dir}/watchdog_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 180)

@@ -87,6 +87,12 @@ pick_domain() {
   echo "$((DOMAIN_BASE + offset + $$ % DOMAIN_SLOTS))"
 }
 
+# claim_domain OFFSET: d = a free domain for this test (pick_domain), cleaned up at the end.
+claim_domain() {
+  d=$(pick_domain "$1")
+  DOMAINS+=("$d")
+}
+
 # start LABEL EXECUTABLE ARGS...: runs $BIN/EXECUTABLE in the background, output to $WORK/LABEL.log.
 start() {
   local label=$1 exe=$2
@@ -209,5 +215,5 @@ use_fifo() {
 # plant_misses LOG: "SAMPLES MISSES" from the plant's own end line (authoritative: summary.json's
 # "plant" block is the plant's last status the monitor had, which can be a heartbeat ~1 s old).
 plant_misses() {
-  sed -n 's/^.*exo-plant: \(finished\|stopped after\) \([0-9]*\) samples, deadline misses \([0-9]*\).*$/\2 \3/p' "$1"
+  sed -n 's/^.*exo-plant: \(finished\|stopped after\) \([0-9]*\) samples\( in [0-9.]* s\)\?, deadline misses \([0-9]*\).*$/\2 \4/p' "$1"
 }

@@ -47,28 +47,28 @@ for name, s in (("unpaused", free), ("paused", paused)):
           f"monitor lost {s['monitor']['lost_samples']}, gaps {[(g['first_seq'], round(g['duration_s'], 3)) for g in s['monitor']['gaps']]}")
 assert free_samples == paused_samples == n, "a run did not complete"
 # If the control path waited for the stopped monitor, the plant would miss every period of the
-# pause (~2000). It does not, so the two runs differ by host noise only: with the control processes
-# at SCHED_FIFO, 10 s runs here missed 94-322 periods (host stalls of 5-80 ms, docs/dds.md; other
-# builds running), and back-to-back runs differed by -147..+35; 250 (2.5 % of the periods) allows that and is an eighth of the effect
-# of a blocked control path. Later, on a noisier host, back-to-back unpaused runs missed 181-663
-# periods and paused-minus-unpaused was +361 and +625 (CI on a clean clone): the bound is therefore
-# half the ~2000 misses of a control path blocked for the whole pause, which still separates the
-# two cases with margin on both sides.
+# pause (~2000). The monitor's only stream is the plant's sample log, written by a background
+# thread of the plant into a best-effort pool (docs/dds.md, "One writer per hop"), so nothing on
+# the loop can wait for it: paused-minus-unpaused measured +9 with this design. The two runs still
+# differ by host noise: back-to-back unpaused 10 s runs here missed 94-663 periods (host stalls of
+# 5-80 ms, docs/dds.md). The bound is half the misses of a control path blocked for the whole
+# pause, which separates the two cases with margin on both sides.
 extra = paused_misses - free_misses
 print(f"paused - unpaused deadline misses: {extra:+d} (bound +1000, half of a blocked 2 s pause)")
 assert extra <= 1000, f"the paused run missed {extra} more periods than the unpaused one"
 # The monitor resumed and reports the gap: its longest gap is the pause. What the monitor never
-# got is what was published while it was stopped, less what its SHM port queue and reader
-# histories held for it (delivered after SIGCONT; measured 0-0.22 s worth, the queue's capacity is
-# 4096 messages / 4 streams = 1024 samples): the gap lies in [pause - 0.5 s, pause + 0.1 s], the
-# 0.1 s for the signals' and the monitor's wake-up latency.
+# got is what was published while it was stopped, less what the plant's data-sharing pool still
+# held for it at SIGCONT: the newest 64 batches (sample_log_writer's depth) of ~10 ms each
+# (SampleLogPublisher's period), ~0.64 s (measured gap 1.32 s for a 2.0 s pause). So the gap lies
+# in [pause - 0.8 s, pause + 0.1 s]: 0.16 s for batches a late publisher thread made longer, 0.1 s
+# for the signals' and the monitor's wake-up latency.
 gaps = paused["monitor"]["gaps"]
 assert gaps, "the paused monitor reports no gap"
 g = max(gaps, key=lambda g: g["duration_s"])
 lost = paused["monitor"]["lost_samples"]
 print(f"pause {pause_s:.3f} s; longest gap: k {g['first_seq']}..{g['last_seq']} ({g['duration_s']:.3f} s from t = "
       f"{g['start_s']:.3f} s), lost {lost} samples in {len(gaps)} gap(s)")
-assert pause_s - 0.5 <= g["duration_s"] <= pause_s + 0.1, f"gap of {g['duration_s']:.3f} s for a {pause_s:.3f} s pause"
+assert pause_s - 0.8 <= g["duration_s"] <= pause_s + 0.1, f"gap of {g['duration_s']:.3f} s for a {pause_s:.3f} s pause"
 gap_samples = g["last_seq"] - g["first_seq"] + 1
 assert gap_samples <= lost, (gap_samples, lost)
 assert paused["samples"] + lost == n, "rows + lost samples do not add up to the run"

@@ -57,7 +57,7 @@ failures = []
 # The host's own state moves this a lot (unpaused 10 s runs measured 1.8-6.6 % in one hour), so
 # the bound also follows the floor measured in this test, on this host, just before the run: the
 # system may miss at most 3x what the bare chain missed (it does more per period on the same
-# 2 vCPUs: the monitor's copies, the truth stream), and never less than the 3 % above.
+# 2 vCPUs: the physics, the observers, the SMC, the sample log), and never less than the 3 % above.
 floor_miss_percent = float(sys.argv[6])
 MISS_BOUND_PERCENT = max(3.0, 3.0 * floor_miss_percent)
 print(f"floor misses {floor_miss_percent:.2f} % -> bound {MISS_BOUND_PERCENT:.2f} %")

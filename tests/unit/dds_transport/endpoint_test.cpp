@@ -120,7 +120,7 @@ TEST(Endpoint, ReliableProfileLosesNothingInAnUnpacedBurst) {
 
 TEST(Endpoint, TakeLatestReturnsTheNewestSample) {
   DdsParticipant participant(ParticipantOptions::named("", testing::private_domain_id()));
-  Reader<exo_msgs::JointMeasurement> reader(participant, profile::monitor_reader);
+  Reader<exo_msgs::JointMeasurement> reader(participant, profile::sample_log_reader);
   Writer<exo_msgs::JointMeasurement> writer(participant, profile::control_writer);
   ASSERT_TRUE(writer.wait_for_matched(1, match_timeout));
   exo_msgs::JointMeasurement latest;
@@ -150,7 +150,7 @@ TEST(Endpoint, WaitForMatchedTimesOutWithoutAPeer) {
 TEST(Endpoint, UnknownProfileThrowsNamingIt) {
   DdsParticipant participant(ParticipantOptions::named("", testing::private_domain_id()));
   try {
-    Writer<exo_msgs::Reference> writer(participant, "no_such_profile");
+    Writer<exo_msgs::SampleLogBatch> writer(participant, "no_such_profile");
     FAIL() << "expected std::runtime_error";
   } catch (const std::runtime_error& error) {
     EXPECT_NE(std::string{error.what()}.find("no_such_profile"), std::string::npos);
@@ -166,9 +166,9 @@ TEST(Endpoint, WriterAndReaderOfOneTopicShareItInOneParticipant) {
 
 TEST(Endpoint, EndpointOutlivingItsParticipantIsHarmless) {
   auto participant = std::make_unique<DdsParticipant>(ParticipantOptions::named("", testing::private_domain_id()));
-  auto writer = std::make_unique<Writer<exo_msgs::PlantTruth>>(*participant, EndpointOptions{profile::monitor_stream_writer});
+  auto writer = std::make_unique<Writer<exo_msgs::SampleLogBatch>>(*participant, EndpointOptions{profile::sample_log_writer});
   participant.reset();  // deletes the writer's entity first
-  EXPECT_FALSE(writer->write(exo_msgs::PlantTruth{}));
+  EXPECT_FALSE(writer->write(exo_msgs::SampleLogBatch{}));
   EXPECT_EQ(writer->matched_count(), 0);
   writer.reset();
 }
@@ -186,6 +186,66 @@ TEST(Endpoint, DeadlineFromCodeIsReportedWhenSamplesStop) {
   EXPECT_GT(writer.deadline_misses(), 0u);
   EXPECT_GT(reader.deadline_misses(), 0u);
 }
+
+// The sample log's batch is the one type with a (bounded) sequence: a full batch must arrive
+// whole and in order, through both of its profiles (real time and lockstep).
+class SampleLogBatchDelivery : public ::testing::TestWithParam<ProfilePair> {};
+
+TEST_P(SampleLogBatchDelivery, FullBatchesArriveWholeAndInOrder) {
+  DdsParticipant publisher_side(ParticipantOptions::named("", testing::private_domain_id()));
+  DdsParticipant subscriber_side(ParticipantOptions::named("", testing::private_domain_id()));
+  std::mutex mutex;
+  std::vector<exo_msgs::SampleLogBatch> received;
+  Reader<exo_msgs::SampleLogBatch> reader(subscriber_side, GetParam().reader, [&](const exo_msgs::SampleLogBatch& b) {
+    std::lock_guard lock(mutex);
+    received.push_back(b);
+  });
+  Writer<exo_msgs::SampleLogBatch> writer(publisher_side, GetParam().writer);
+  ASSERT_TRUE(writer.wait_for_matched(1, match_timeout));
+  ASSERT_TRUE(reader.wait_for_matched(1, match_timeout));
+  constexpr std::uint64_t batches = 5;
+  for (std::uint64_t b = 0; b < batches; ++b) {
+    exo_msgs::SampleLogBatch batch;
+    batch.batch_index(b);
+    for (std::uint64_t i = 0; i < exo_msgs::SAMPLE_LOG_BATCH_CAPACITY; ++i) {
+      exo_msgs::SampleLog r;
+      exo_msgs::PlantTruth t;
+      t.seq(b * exo_msgs::SAMPLE_LOG_BATCH_CAPACITY + i);
+      t.x({0.1 * static_cast<double>(i), -1.0, 2.0, 3.0});
+      r.truth(t);
+      r.command().estimate().d_hat({static_cast<double>(b), 7.5});
+      r.command_received(true);
+      batch.samples().push_back(r);
+    }
+    ASSERT_TRUE(writer.write(batch));
+  }
+  for (int attempt = 0; attempt < 5000; ++attempt) {
+    {
+      std::lock_guard lock(mutex);
+      if (received.size() == batches) break;
+    }
+    std::this_thread::sleep_for(1ms);
+  }
+  std::lock_guard lock(mutex);
+  ASSERT_EQ(received.size(), batches);
+  for (std::uint64_t b = 0; b < batches; ++b) {
+    const auto& batch = received[b];
+    EXPECT_EQ(batch.batch_index(), b);
+    ASSERT_EQ(batch.samples().size(), exo_msgs::SAMPLE_LOG_BATCH_CAPACITY);
+    for (std::uint64_t i = 0; i < exo_msgs::SAMPLE_LOG_BATCH_CAPACITY; ++i) {
+      const auto& r = batch.samples()[i];
+      EXPECT_EQ(r.truth().seq(), b * exo_msgs::SAMPLE_LOG_BATCH_CAPACITY + i);
+      EXPECT_EQ(r.truth().x()[0], 0.1 * static_cast<double>(i));
+      EXPECT_EQ(r.command().estimate().d_hat()[0], static_cast<double>(b));
+      EXPECT_TRUE(r.command_received());
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Profiles, SampleLogBatchDelivery,
+                         ::testing::Values(ProfilePair{profile::sample_log_writer, profile::sample_log_reader},
+                                           ProfilePair{profile::lockstep_sample_log_writer,
+                                                       profile::lockstep_sample_log_reader}));
 
 }  // namespace
 }  // namespace exo::dds

@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+#include <sched.h>
+#include <unistd.h>
+
 #include <sstream>
+#include <thread>
 #include <stdexcept>
 
 namespace exo::rt {
@@ -57,6 +62,31 @@ TEST(RealtimeOptions, DescribesWhatWasInEffect) {
   report.cpu_affinity = {0};
   report.memory_locked = true;
   EXPECT_EQ(describe(report), "fifo=80 cpus=0 mlock=on dma_latency=default");
+}
+
+// A helper thread of a real-time process: normal scheduling, and off the control CPU when the
+// process may run anywhere else.
+TEST(RealtimeOptions, BackgroundThreadLeavesTheControlCpu) {
+  const long online = sysconf(_SC_NPROCESSORS_ONLN);
+  int policy = -1;
+  cpu_set_t cpus;
+  CPU_ZERO(&cpus);
+  bool ok = false;
+  std::thread helper([&] {
+    ok = make_current_thread_background({0});
+    sched_param param{};
+    pthread_getschedparam(pthread_self(), &policy, &param);
+    pthread_getaffinity_np(pthread_self(), sizeof cpus, &cpus);
+  });
+  helper.join();
+  EXPECT_TRUE(ok);
+  EXPECT_EQ(policy, SCHED_OTHER);
+  if (online > 1) {
+    EXPECT_FALSE(CPU_ISSET(0, &cpus)) << "the helper may still run on the control CPU";
+    EXPECT_GE(CPU_COUNT(&cpus), 1);
+  } else {
+    EXPECT_TRUE(CPU_ISSET(0, &cpus)) << "with one CPU the helper must keep it";
+  }
 }
 
 }  // namespace

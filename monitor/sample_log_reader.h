@@ -1,0 +1,57 @@
+#pragma once
+/// Puts the plant's sample log (SampleLogBatch, in arrival order) back in seq order for the
+/// monitor, and accounts for every sample that will not be logged, as gaps with a reason:
+///   not_received: the monitor never got it (batches lost on the way: a stopped or slow monitor
+///                 in real time, or the end of an interrupted run);
+///   no_command:   the plant logged it without a command (the command never reached the plant).
+/// No DDS, no I/O: unit-tested on its own (tests/unit/monitor).
+
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "exo_msgs/exo.h"
+
+namespace exo {
+
+enum class GapReason { not_received, no_command };
+std::string_view to_string(GapReason reason) noexcept;
+
+struct LogGap {
+  std::uint64_t first_seq = 0;
+  std::uint64_t last_seq = 0;  ///< inclusive
+  GapReason reason = GapReason::not_received;
+  [[nodiscard]] std::uint64_t size() const noexcept { return last_seq - first_seq + 1; }
+};
+
+class SampleLogSequencer {
+ public:
+  /// Appends to `to_log` the records of `batch` to log now, in seq order (pointers into `batch`).
+  void add(const exo_msgs::SampleLogBatch& batch, std::vector<const exo_msgs::SampleLog*>& to_log);
+  /// End of the run at `end_seq` (exclusive): whatever was not seen below it is a gap.
+  void finish(std::uint64_t end_seq);
+
+  [[nodiscard]] std::uint64_t next_seq() const noexcept { return next_seq_; }
+  [[nodiscard]] std::uint64_t lost() const noexcept { return lost_; }
+  [[nodiscard]] std::uint64_t lost(GapReason reason) const noexcept;
+  [[nodiscard]] const std::vector<LogGap>& gaps() const noexcept { return gaps_; }
+  /// Whole batches that never arrived (their samples are in the not_received gaps).
+  [[nodiscard]] std::uint64_t batches_lost() const noexcept { return batches_lost_; }
+  /// Records that came again or out of order, after their seq was logged or given up.
+  [[nodiscard]] std::uint64_t duplicates() const noexcept { return duplicates_; }
+  /// The plant's own count of records it could not queue for the log (newest batch's figure).
+  [[nodiscard]] std::uint64_t plant_records_dropped() const noexcept { return plant_dropped_; }
+
+ private:
+  void add_gap(std::uint64_t first, std::uint64_t last, GapReason reason);
+
+  std::uint64_t next_seq_ = 0;
+  std::uint64_t next_batch_ = 0;
+  std::uint64_t lost_ = 0;
+  std::uint64_t batches_lost_ = 0;
+  std::uint64_t duplicates_ = 0;
+  std::uint64_t plant_dropped_ = 0;
+  std::vector<LogGap> gaps_;
+};
+
+}  // namespace exo

@@ -1,0 +1,114 @@
+#include "sample_log_reader.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace exo {
+namespace {
+
+exo_msgs::SampleLog record(std::uint64_t seq, bool with_command = true) {
+  exo_msgs::SampleLog r;
+  exo_msgs::PlantTruth t;
+  t.seq(seq);
+  r.truth(t);
+  r.command_received(with_command);
+  return r;
+}
+
+exo_msgs::SampleLogBatch batch(std::uint64_t index, std::vector<exo_msgs::SampleLog> records) {
+  exo_msgs::SampleLogBatch b;
+  b.batch_index(index);
+  b.samples(std::move(records));
+  return b;
+}
+
+std::vector<std::uint64_t> seqs(const std::vector<const exo_msgs::SampleLog*>& logged) {
+  std::vector<std::uint64_t> out;
+  for (const auto* r : logged) out.push_back(r->truth().seq());
+  return out;
+}
+
+TEST(SampleLogSequencer, ContiguousBatchesAreLoggedWhole) {
+  SampleLogSequencer s;
+  std::vector<const exo_msgs::SampleLog*> logged;
+  const auto b0 = batch(0, {record(0), record(1), record(2)});
+  const auto b1 = batch(1, {record(3), record(4)});
+  s.add(b0, logged);
+  s.add(b1, logged);
+  EXPECT_EQ(seqs(logged), (std::vector<std::uint64_t>{0, 1, 2, 3, 4}));
+  s.finish(5);
+  EXPECT_EQ(s.lost(), 0u);
+  EXPECT_TRUE(s.gaps().empty());
+  EXPECT_EQ(s.batches_lost(), 0u);
+}
+
+TEST(SampleLogSequencer, ALostBatchIsOneGapOfWhatItCarried) {
+  SampleLogSequencer s;
+  std::vector<const exo_msgs::SampleLog*> logged;
+  const auto b0 = batch(0, {record(0), record(1)});
+  const auto b3 = batch(3, {record(7), record(8)});  // batches 1 and 2 (seq 2..6) never came
+  s.add(b0, logged);
+  s.add(b3, logged);
+  EXPECT_EQ(seqs(logged), (std::vector<std::uint64_t>{0, 1, 7, 8}));
+  EXPECT_EQ(s.batches_lost(), 2u);
+  ASSERT_EQ(s.gaps().size(), 1u);
+  EXPECT_EQ(s.gaps()[0].first_seq, 2u);
+  EXPECT_EQ(s.gaps()[0].last_seq, 6u);
+  EXPECT_EQ(s.gaps()[0].reason, GapReason::not_received);
+  EXPECT_EQ(s.lost(), 5u);
+}
+
+TEST(SampleLogSequencer, SamplesWithoutACommandAreGapsOfTheirOwnReason) {
+  SampleLogSequencer s;
+  std::vector<const exo_msgs::SampleLog*> logged;
+  const auto b0 = batch(0, {record(0), record(1, false), record(2, false), record(3), record(4, false)});
+  s.add(b0, logged);
+  EXPECT_EQ(seqs(logged), (std::vector<std::uint64_t>{0, 3}));
+  ASSERT_EQ(s.gaps().size(), 2u);  // adjacent ones merge
+  EXPECT_EQ(s.gaps()[0].first_seq, 1u);
+  EXPECT_EQ(s.gaps()[0].last_seq, 2u);
+  EXPECT_EQ(s.gaps()[1].first_seq, 4u);
+  EXPECT_EQ(s.lost(GapReason::no_command), 3u);
+  EXPECT_EQ(s.lost(GapReason::not_received), 0u);
+}
+
+TEST(SampleLogSequencer, RepeatsAreCountedNotLoggedTwice) {
+  SampleLogSequencer s;
+  std::vector<const exo_msgs::SampleLog*> logged;
+  const auto b0 = batch(0, {record(0), record(1)});
+  const auto again = batch(0, {record(0), record(1)});
+  const auto b1 = batch(1, {record(1), record(2)});  // overlaps the previous batch by one
+  s.add(b0, logged);
+  s.add(again, logged);
+  s.add(b1, logged);
+  EXPECT_EQ(seqs(logged), (std::vector<std::uint64_t>{0, 1, 2}));
+  EXPECT_EQ(s.duplicates(), 3u);
+  EXPECT_EQ(s.lost(), 0u);
+}
+
+TEST(SampleLogSequencer, FinishTurnsTheMissingTailIntoAGap) {
+  SampleLogSequencer s;
+  std::vector<const exo_msgs::SampleLog*> logged;
+  const auto b0 = batch(0, {record(0), record(1)});
+  s.add(b0, logged);
+  s.finish(10);
+  ASSERT_EQ(s.gaps().size(), 1u);
+  EXPECT_EQ(s.gaps()[0].first_seq, 2u);
+  EXPECT_EQ(s.gaps()[0].last_seq, 9u);
+  EXPECT_EQ(s.next_seq(), 10u);
+  s.finish(5);  // an earlier end changes nothing
+  EXPECT_EQ(s.lost(), 8u);
+}
+
+TEST(SampleLogSequencer, KeepsThePlantsDropCount) {
+  SampleLogSequencer s;
+  std::vector<const exo_msgs::SampleLog*> logged;
+  auto b0 = batch(0, {record(0)});
+  b0.records_dropped(4);
+  s.add(b0, logged);
+  EXPECT_EQ(s.plant_records_dropped(), 4u);
+}
+
+}  // namespace
+}  // namespace exo
