@@ -86,6 +86,29 @@
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
+    <!-- The readers that must see every sample of a short burst, in order: the observer (its
+         estimators integrate every measurement) and the plant (it logs every command). A reader
+         whose listener ran late takes the queued samples one by one; KEEP_LAST 8 stays within the
+         writer's data-sharing pool (1 + 8 extra samples). The controller keeps KEEP_LAST 1: only
+         the newest estimate is worth a command. -->
+    <data_reader profile_name="control_reader_in_order">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>8</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>8</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <durability><kind>VOLATILE</kind></durability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
+
     <!-- ================= reliable control path (not used by the processes: see docs/dds.md) ================= -->
     <!-- Reliable, KEEP_ALL within a preallocated bound (4096 samples, heartbeats every 5 ms); a writer whose history is full of
          unacknowledged samples blocks up to max_blocking_time, then write() returns false. -->

@@ -36,8 +36,9 @@ class Mailbox {
     std::lock_guard lock(mutex_);
     items_.push_back(v);
   }
-  /// Hands everything pending to `out` by swapping buffers: both keep their capacity, so in steady
-  /// state neither push() nor drain() allocates.
+  /// Hands everything pending to `out` by swapping buffers, which both keep their capacity. (A
+  /// SampleLogBatch holds a vector, so push() copying one allocates: in the monitor's listener,
+  /// which is no process's control path.)
   void drain(std::vector<T>& out) {
     out.clear();
     std::lock_guard lock(mutex_);
@@ -195,7 +196,7 @@ int main(int argc, char** argv) {
       if (presence.ended("plant")) {
         if (!plant_ended_at) plant_ended_at = now;
         const auto plant = presence.peers().latest("plant");
-        const std::uint64_t plant_end = plant ? plant->last_seq() + 1 : n;
+        const std::uint64_t plant_end = plant ? plant->samples_processed() : n;
         if (sequencer.next_seq() >= plant_end || now - *plant_ended_at > std::chrono::duration<double>(drain_s)) {
           sequencer.finish(std::min(plant_end, n));
           interrupted = plant_end < n;  // a plant stopped early (its SIGINT came first) cut the run short

@@ -1,9 +1,12 @@
 #pragma once
-/// Puts the plant's sample log (SampleLogBatch, in arrival order) back in seq order for the
-/// monitor, and accounts for every sample that will not be logged, as gaps with a reason:
+/// Takes the plant's sample log (SampleLogBatch, in arrival order; the plant writes it in seq
+/// order), hands on the records to log in seq order (a record older than one already handed on
+/// is counted as a duplicate, never logged out of order), and accounts for every sample that
+/// will not be logged, as gaps with a reason:
 ///   not_received: the monitor never got it (batches lost on the way: a stopped or slow monitor
 ///                 in real time, or the end of an interrupted run);
-///   no_command:   the plant logged it without a command (the command never reached the plant).
+///   no_command:   the plant logged it without a command (none reached the plant: the controller
+///                 answered a newer estimate instead, or the command was lost).
 /// No DDS, no I/O: unit-tested on its own (tests/unit/monitor).
 
 #include <cstdint>

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
     std::uint64_t last_seq = 0;
     exo_msgs::StateEstimate last_estimate;
     exo::dds::Reader<exo_msgs::JointMeasurement> measurements(
-        participant, profiles.control_reader, [&](const exo_msgs::JointMeasurement& m) {
+        participant, profiles.control_reader_in_order, [&](const exo_msgs::JointMeasurement& m) {
           const std::int64_t received = exo::rt::now_ns();
           if (!exo::wire::finite(m)) {
             counters.non_finite_inputs.fetch_add(1, std::memory_order_relaxed);

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <iostream>
+#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -31,6 +32,12 @@
 namespace {
 
 constexpr std::uint64_t no_sequence = exo::dds::no_sequence;
+
+/// Leaves the listener's in-call count on every return path.
+struct ListenerExit {
+  std::atomic<int>& count;
+  ~ListenerExit() { count.fetch_sub(1); }
+};
 
 /// The newest command as the listener saw it (what the realtime loop applies).
 struct ReceivedCommand {
@@ -116,7 +123,8 @@ int main(int argc, char** argv) {
     exo::PlantSimulation::State state = plant.initial_state();
     const std::uint64_t n = scenario.sample_count();
     const std::int64_t period_ns = std::llround(1e9 * scenario.sample_period_s());
-    // A record waits this many ticks for its command before it is logged without one (0.1 s).
+    // A record waits this many ticks for its command before it is logged without one: 0.1 s, at
+    // most 1000 ticks (PendingSamples' size), i.e. 0.1 s up to 10 kHz.
     const std::uint64_t grace_ticks =
         std::clamp<std::uint64_t>(static_cast<std::uint64_t>(0.1 * scenario.sample_rate_hz), 2, 1000);
     const std::uint64_t watchdog_ticks =
@@ -131,6 +139,7 @@ int main(int argc, char** argv) {
     exo::NodeCounters counters;
     std::vector<std::int64_t> round_trip_ns(n, -1);
     std::uint64_t misses = 0;
+    exo::CommandWatchdog watchdog(lockstep ? 0 : watchdog_ticks);
 
     // ---- shared by the listener and the main thread ----
     exo::LatestValue<ReceivedCommand> latest_command;       // realtime: the command to apply
@@ -141,6 +150,7 @@ int main(int argc, char** argv) {
     std::atomic<std::uint64_t> lockstep_progress{0};
     std::atomic<bool> lockstep_finished{false};
     std::atomic<bool> accepting{false};                     // the run is on: commands are used
+    std::atomic<int> in_listener{0};                        // listener calls past the `accepting` check
     // ---- lockstep state, touched by the listener only once the run is on ----
     std::uint64_t lockstep_k = 0;                           // newest measurement written
     exo_msgs::SampleLog lockstep_record;                    // the sample waiting for its command
@@ -155,6 +165,8 @@ int main(int argc, char** argv) {
       record.loop_round_trip_ns(-1);
       record.command_received(false);
       record.command_on_time(false);
+      record.deadline_misses(misses);            // until this sample is judged
+      record.watchdog_trips(watchdog.trips());
       const std::int64_t published = exo::rt::now_ns();
       m.plant_publish_ns(published);
       record.plant_publish_ns(published);
@@ -205,9 +217,13 @@ int main(int argc, char** argv) {
     bool have_command = false;
     std::uint64_t newest_command_seq = 0;  // touched by the listener thread only
     exo::dds::Reader<exo_msgs::TorqueCommand> commands(
-        participant, profiles.control_reader, [&](const exo_msgs::TorqueCommand& c) {
+        participant, profiles.control_reader_in_order, [&](const exo_msgs::TorqueCommand& c) {
           const std::int64_t now = exo::rt::now_ns();
-          if (!accepting.load(std::memory_order_acquire)) return;
+          // Counted before the check (both seq_cst): once the main thread cleared `accepting` and
+          // saw in_listener == 0, no call is inside and none will get past the check.
+          in_listener.fetch_add(1);
+          const ListenerExit leave{in_listener};
+          if (!accepting.load()) return;
           if (!exo::wire::finite(c)) {
             counters.non_finite_inputs.fetch_add(1, std::memory_order_relaxed);
             return;
@@ -263,10 +279,15 @@ int main(int argc, char** argv) {
                                  : fmt::format(", command timeout {} ms", command_timeout_ms))
               << std::flush;
 
+    // Stops the listener's work and waits for a call in progress, so the state it writes
+    // (round_trip_ns, the log ring, the counters) is this thread's alone from here on.
+    const auto stop_listening = [&] {
+      accepting.store(false);
+      while (in_listener.load() != 0) std::this_thread::sleep_for(std::chrono::microseconds(50));
+    };
     std::uint64_t done = 0;  // samples completed (logged or given up)
     bool peer_lost = false;
     std::uint64_t resends = 0;
-    exo::CommandWatchdog watchdog(lockstep ? 0 : watchdog_ticks);
     std::uint64_t commands_never_received = 0;
     std::uint64_t late_commands = 0;  // arrived after their sample was given up
 
@@ -303,14 +324,18 @@ int main(int argc, char** argv) {
           break;
         }
         MeasurementCopy again;
-        if (now - std::max(last_progress_ns, last_resend_ns) >= resend_after_ns && last_measurement.load(again)) {
+        // Only if that is still the newest sample: a y_k resent after y_{k+1} went out could
+        // replace it in the observer's KEEP_LAST 1 reader.
+        if (now - std::max(last_progress_ns, last_resend_ns) >= resend_after_ns && last_measurement.load(again) &&
+            again.seq == lockstep_progress.load(std::memory_order_acquire)) {
           (void)measurements.write(measurement_of(again));
           ++resends;
           last_resend_ns = now;
         }
       }
-      accepting.store(false, std::memory_order_release);
+      stop_listening();
       done = counters.samples_processed.load();
+      if (counters.run_end_ns.load() == 0) counters.run_end_ns.store(exo::rt::now_ns());
     } else {
       exo::rt::PeriodicTicker ticker(period_ns, exo::rt::now_ns() + 5'000'000);
       PendingSamples pending;
@@ -357,7 +382,7 @@ int main(int argc, char** argv) {
             counters.deadline_misses.store(misses, std::memory_order_relaxed);
           }
           previous.deadline_misses(misses);
-          safe_state = watchdog.at_tick(k, applied_seq != no_sequence, applied_seq);
+          if (k < n) safe_state = watchdog.at_tick(k, applied_seq != no_sequence, applied_seq);
           counters.watchdog_trips.store(watchdog.trips(), std::memory_order_relaxed);
           previous.watchdog_trips(watchdog.trips());
         }
@@ -379,15 +404,19 @@ int main(int argc, char** argv) {
           continue;
         }
         if (k > 0) plant.advance(state, safe_state ? exo::CommandWatchdog::safe_torque() : torque);
-        const std::int64_t published_ns = publish_measurement(plant.sample(state), applied_seq, pending.at(k));
+        // Under the safe torque no command is in the torque held: say so to the observer.
+        const std::int64_t published_ns =
+            publish_measurement(plant.sample(state), safe_state ? no_sequence : applied_seq, pending.at(k));
         published = k + 1;
         if (k == 0) counters.run_start_ns.store(published_ns, std::memory_order_relaxed);
       }
-      accepting.store(false, std::memory_order_release);
+      stop_listening();
       if (done < n) {  // stopped: the log still gets every sample that was answered, up to the first that was not
         attach_arrivals(published);
         while (done < published && pending.at(done).command_received()) {
-          if (!no_monitor) (void)log.push(pending.at(done));
+          exo_msgs::SampleLog& r = pending.at(done);
+          if (done + 1 >= published) r.command_on_time(r.command_receive_ns() <= ticker.due_ns(done + 1));
+          if (!no_monitor) (void)log.push(r);
           ++done;
         }
         counters.samples_processed.store(done, std::memory_order_relaxed);

@@ -49,7 +49,8 @@ dds::ParticipantOptions participant_options(const std::string& name, const NodeO
 /// The QoS profile names of the control path and of the plant's sample log for a run mode.
 struct NodeProfiles {
   const char* control_writer;
-  const char* control_reader;
+  const char* control_reader;           ///< the controller's: the newest estimate only
+  const char* control_reader_in_order;  ///< the observer's and the plant's: every sample of a burst
   const char* log_writer;
   const char* log_reader;
 };

@@ -54,7 +54,7 @@ class SpscRing {
   // Producer and consumer indices on separate cache lines: no false sharing between the threads.
   alignas(64) std::atomic<std::uint64_t> head_{0};  ///< next slot to write (producer)
   alignas(64) std::atomic<std::uint64_t> tail_{0};  ///< next slot to read (consumer)
-  const std::uint64_t mask_;
+  alignas(64) const std::uint64_t mask_;            // read-only after construction: a line of its own
   std::unique_ptr<T[]> slots_;
 };
 

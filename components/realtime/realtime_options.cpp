@@ -18,6 +18,12 @@ namespace exo::rt {
 
 namespace {
 
+// The CPUs the process was allowed before apply_realtime_options() pinned it (taskset, cpuset):
+// where its background threads may go. Written once, before the process creates threads.
+std::mutex inherited_affinity_mutex;
+bool inherited_affinity_saved = false;
+cpu_set_t inherited_affinity;
+
 // The PM QoS request lives as long as this descriptor is open.
 std::mutex dma_latency_mutex;
 int dma_latency_fd = -1;
@@ -93,6 +99,12 @@ RealtimeReport apply_realtime_options(const RealtimeOptions& options, std::ostre
     }
   }
   RealtimeReport report;
+  {
+    const std::lock_guard lock(inherited_affinity_mutex);
+    if (!inherited_affinity_saved && sched_getaffinity(0, sizeof inherited_affinity, &inherited_affinity) == 0) {
+      inherited_affinity_saved = true;
+    }
+  }
 
   if (!options.cpu_affinity.empty()) {
     cpu_set_t set;
@@ -148,11 +160,14 @@ void release_cpu_dma_latency() noexcept {
 bool make_current_thread_background(const std::vector<int>& control_cpus) noexcept {
   const sched_param normal{};
   bool ok = pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal) == 0;
-  // The set of CPUs this process may use at all (its cpuset), minus the control CPUs.
+  if (control_cpus.empty()) return ok;  // not pinned: the thread keeps the process's CPUs
+  // The CPUs the process was allowed before it pinned its control threads, minus those.
   cpu_set_t allowed;
-  CPU_ZERO(&allowed);
-  const long online = sysconf(_SC_NPROCESSORS_ONLN);
-  for (long cpu = 0; cpu < online && cpu < CPU_SETSIZE; ++cpu) CPU_SET(static_cast<int>(cpu), &allowed);
+  {
+    const std::lock_guard lock(inherited_affinity_mutex);
+    if (!inherited_affinity_saved) return ok;  // apply_realtime_options() never ran: nothing was pinned
+    allowed = inherited_affinity;
+  }
   for (int cpu : control_cpus) {
     if (cpu >= 0 && cpu < CPU_SETSIZE) CPU_CLR(cpu, &allowed);
   }

@@ -33,10 +33,11 @@ struct RealtimeReport {
 /// index is negative; every system refusal is a warning, written to `log` and kept in the report.
 RealtimeReport apply_realtime_options(const RealtimeOptions& options, std::ostream& log);
 
-/// Makes the calling thread a background thread: SCHED_OTHER (whatever it inherited) and, if
-/// the process may run elsewhere, off `control_cpus`. For helper threads of a real-time process
-/// (its log publisher), so they never compete with the control loop for its CPU or priority.
-/// Returns false if the system refused (the thread then keeps what it inherited).
+/// Makes the calling thread a background thread: SCHED_OTHER (whatever it inherited) and, when
+/// apply_realtime_options() pinned the process to `control_cpus`, on the CPUs the process was
+/// allowed before that (taskset, cpuset) minus those, if any are left. For helper threads of a
+/// real-time process (its log publisher), so they never compete with the control loop for its
+/// CPU or priority. Returns false if the system refused (the thread keeps what it inherited).
 bool make_current_thread_background(const std::vector<int>& control_cpus) noexcept;
 
 /// Closes /dev/cpu_dma_latency if we hold it (the kernel then restores its default).

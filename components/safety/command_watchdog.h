@@ -16,7 +16,7 @@ class CommandWatchdog {
   explicit CommandWatchdog(std::uint64_t timeout_ticks) noexcept : timeout_ticks_(timeout_ticks) {}
 
   /// Tick k (k >= 1): `have_command` and `newest_seq` describe the newest command the plant holds.
-  /// Returns true if the plant must apply safe_torque() over [t_k, t_{k+1}].
+  /// Returns true if the plant must apply safe_torque() over the interval it integrates next.
   bool at_tick(std::uint64_t k, bool have_command, std::uint64_t newest_seq) noexcept {
     const std::uint64_t due_tick = have_command ? newest_seq + 1 : 0;
     const bool stale = timeout_ticks_ > 0 && k >= due_tick && k - due_tick >= timeout_ticks_;

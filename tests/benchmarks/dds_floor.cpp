@@ -62,17 +62,19 @@ struct FloorOptions {
 
 struct ControlProfiles {
   const char* writer;
-  const char* reader;
+  const char* reader;           ///< the controller's (as exo-controller)
+  const char* in_order_reader;  ///< the observer's and the plant's (as exo-observer, exo-plant)
 };
 
 ControlProfiles control_profiles(const std::string& qos) {
   if (qos == "untuned") {
-    return {exo::dds::profile::untuned_writer, exo::dds::profile::untuned_reader};
+    return {exo::dds::profile::untuned_writer, exo::dds::profile::untuned_reader, exo::dds::profile::untuned_reader};
   }
   if (qos == "lockstep") {
-    return {exo::dds::profile::lockstep_writer, exo::dds::profile::lockstep_reader};
+    return {exo::dds::profile::lockstep_writer, exo::dds::profile::lockstep_reader, exo::dds::profile::lockstep_reader};
   }
-  return {exo::dds::profile::control_writer, exo::dds::profile::control_reader};
+  return {exo::dds::profile::control_writer, exo::dds::profile::control_reader,
+          exo::dds::profile::control_reader_in_order};
 }
 
 exo::dds::ParticipantOptions participant_options(const FloorOptions& options, const std::string& name) {
@@ -141,7 +143,7 @@ int run_observer(const FloorOptions& options) {
   std::atomic<std::uint64_t> processed{0};
   std::atomic<std::uint64_t> allocations{0};
   exo::dds::Reader<exo_msgs::JointMeasurement> measurements(
-      participant, profiles.reader, [&](const exo_msgs::JointMeasurement& y) {
+      participant, profiles.in_order_reader, [&](const exo_msgs::JointMeasurement& y) {
         estimate.observer_receive_ns(now_ns());
         estimate.seq(y.seq());
         estimate.t_s(y.t_s());
@@ -208,8 +210,9 @@ int run_controller(const FloorOptions& options) {
   return 0;
 }
 
-/// Subscribes to the three control topics like exo-monitor does (a best-effort deep reader, the sample-log profile) and
-/// counts; used to check that a stopped monitor does not disturb the loop.
+/// A probe on the three control topics (best effort, deep, the sample-log reader profile) that
+/// counts; with --pause-monitor-s it checks that a stopped reader of the loop's own topics does not
+/// disturb the loop. (exo-monitor itself reads none of them: it reads the plant's sample log.)
 int run_monitor(const FloorOptions& options) {
   exo::dds::DdsParticipant participant(participant_options(options, "monitor"));
   StatusPublisher status(participant, "monitor");
@@ -325,7 +328,7 @@ int run_plant(const FloorOptions& options, pid_t monitor_pid) {
     return measurements.write(m);
   };
   exo::dds::Reader<exo_msgs::TorqueCommand> commands(
-      participant, profiles.reader, [&](const exo_msgs::TorqueCommand& u) {
+      participant, profiles.in_order_reader, [&](const exo_msgs::TorqueCommand& u) {
         const std::int64_t now = now_ns();
         const std::uint64_t k = u.seq();
         if (k >= sample_count || receive_ns[k].load(std::memory_order_relaxed) != 0) {
@@ -344,7 +347,7 @@ int run_plant(const FloorOptions& options, pid_t monitor_pid) {
 
   // Best-effort samples written before a reader matched are dropped: start only when every
   // reader matched and every peer said it is RUNNING (it matched its own peers).
-  // Readers of the measurement: the observer (and the probe monitor, if any), as in the system.
+  // Readers of the measurement: the observer, and the probe monitor if there is one.
   const int expected_peers = 2 + (monitor_pid > 0 ? 1 : 0);
   const int measurement_readers = 1 + (monitor_pid > 0 ? 1 : 0);
   const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(options.match_timeout_s));
@@ -382,16 +385,21 @@ int run_plant(const FloorOptions& options, pid_t monitor_pid) {
     written = 1;
     std::uint64_t last_seen = 0;
     auto last_progress = std::chrono::steady_clock::now();
+    auto last_resend = last_progress;
     while (receive_ns[sample_count - 1].load(std::memory_order_acquire) == 0 && !exo::rt::stop_requested()) {
       std::this_thread::sleep_for(2ms);  // as exo-plant's lockstep main thread polls
       const std::uint64_t newest = newest_written.load(std::memory_order_acquire);
       if (newest != last_seen) {
         last_seen = newest;
         last_progress = std::chrono::steady_clock::now();
-      } else if (std::chrono::steady_clock::now() - last_progress > 20ms) {
-        if (std::chrono::steady_clock::now() - last_progress > timeout) break;
-        y.seq(newest);
-        (void)measurements.write(y);
+      } else if (const auto now = std::chrono::steady_clock::now(); now - last_progress > 20ms) {
+        if (now - last_progress > timeout) break;
+        if (now - last_resend > 20ms) {  // every 20 ms of no progress, as exo-plant does
+          y.seq(newest);
+          y.plant_publish_ns(publish_ns[newest]);  // the figures stay those of the first write
+          (void)measurements.write(y);
+          last_resend = now;
+        }
       }
     }
     k = newest_written.load() + 1;

@@ -64,10 +64,15 @@ TEST(RealtimeOptions, DescribesWhatWasInEffect) {
   EXPECT_EQ(describe(report), "fifo=80 cpus=0 mlock=on dma_latency=default");
 }
 
-// A helper thread of a real-time process: normal scheduling, and off the control CPU when the
-// process may run anywhere else.
+// A helper thread of a real-time process pinned to CPU 0: normal scheduling, and on the CPUs the
+// process was allowed before it pinned itself (never wider), minus CPU 0.
 TEST(RealtimeOptions, BackgroundThreadLeavesTheControlCpu) {
-  const long online = sysconf(_SC_NPROCESSORS_ONLN);
+  cpu_set_t inherited;
+  ASSERT_EQ(sched_getaffinity(0, sizeof inherited, &inherited), 0);
+  std::ostringstream log;
+  RealtimeOptions pin;
+  pin.cpu_affinity = {0};
+  const RealtimeReport report = apply_realtime_options(pin, log);
   int policy = -1;
   cpu_set_t cpus;
   CPU_ZERO(&cpus);
@@ -79,13 +84,16 @@ TEST(RealtimeOptions, BackgroundThreadLeavesTheControlCpu) {
     pthread_getaffinity_np(pthread_self(), sizeof cpus, &cpus);
   });
   helper.join();
+  ASSERT_EQ(sched_setaffinity(0, sizeof inherited, &inherited), 0);  // un-pin this test process
+  if (report.cpu_affinity.empty()) GTEST_SKIP() << "CPU 0 cannot be pinned here: " << log.str();
   EXPECT_TRUE(ok);
   EXPECT_EQ(policy, SCHED_OTHER);
-  if (online > 1) {
-    EXPECT_FALSE(CPU_ISSET(0, &cpus)) << "the helper may still run on the control CPU";
-    EXPECT_GE(CPU_COUNT(&cpus), 1);
+  cpu_set_t expected = inherited;
+  CPU_CLR(0, &expected);
+  if (CPU_COUNT(&expected) > 0) {
+    EXPECT_TRUE(CPU_EQUAL(&cpus, &expected)) << "the helper should run on the inherited CPUs but CPU 0";
   } else {
-    EXPECT_TRUE(CPU_ISSET(0, &cpus)) << "with one CPU the helper must keep it";
+    EXPECT_TRUE(CPU_ISSET(0, &cpus)) << "with no other CPU the helper must keep CPU 0";
   }
 }
 
