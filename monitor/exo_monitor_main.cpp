@@ -249,11 +249,22 @@ int main(int argc, char** argv) {
     }
     realtime["monitor"] = exo::rt::describe(rt_report);
     summary["realtime_settings"] = realtime;
+    nlohmann::json holds = nlohmann::json::array();
+    double longest_hold_s = 0.0;
+    for (const auto& h : sequencer.holds()) {
+      const double duration_s = static_cast<double>(h.size()) * scenario.sample_period_s();
+      longest_hold_s = std::max(longest_hold_s, duration_s);
+      holds.push_back({{"first_seq", h.first_seq}, {"last_seq", h.last_seq},
+                       {"start_s", static_cast<double>(h.first_seq) * scenario.sample_period_s()},
+                       {"duration_s", duration_s}});
+    }
     const std::int64_t run_ns = plant_status ? plant_status->run_end_ns() - plant_status->run_start_ns() : 0;
     const bool run_timed = plant_final && plant_status->run_start_ns() > 0 && run_ns > 0;
     summary["plant"] = {{"final_status", plant_final},
                         {"deadline_misses", misses},
                         {"watchdog_trips", plant_final ? plant_status->watchdog_trips() : plant_watchdog},
+                        {"holds", holds},  // runs of >= 5 samples without an on-time command
+                        {"longest_hold_s", longest_hold_s},
                         {"run_wall_s", run_timed ? static_cast<double>(run_ns) * 1e-9 : 0.0},
                         {"samples_per_s", run_timed ? static_cast<double>(plant_status->samples_processed()) /
                                                           (static_cast<double>(run_ns) * 1e-9)

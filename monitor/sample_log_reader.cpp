@@ -24,6 +24,11 @@ std::uint64_t SampleLogSequencer::lost(GapReason reason) const noexcept {
   return total;
 }
 
+void SampleLogSequencer::end_hold() {
+  if (in_hold_ && hold_.size() >= min_hold_) holds_.push_back(hold_);
+  in_hold_ = false;
+}
+
 void SampleLogSequencer::add(const exo_msgs::SampleLogBatch& batch, std::vector<const exo_msgs::SampleLog*>& to_log) {
   if (batch.batch_index() < next_batch_) {
     duplicates_ += batch.samples().size();
@@ -38,8 +43,19 @@ void SampleLogSequencer::add(const exo_msgs::SampleLogBatch& batch, std::vector<
       ++duplicates_;
       continue;
     }
-    if (seq > next_seq_) add_gap(next_seq_, seq - 1, GapReason::not_received);
+    if (seq > next_seq_) {
+      add_gap(next_seq_, seq - 1, GapReason::not_received);
+      end_hold();
+    }
     next_seq_ = seq + 1;
+    if (r.command_on_time()) {
+      end_hold();
+    } else if (in_hold_) {
+      hold_.last_seq = seq;
+    } else {
+      in_hold_ = true;
+      hold_ = {seq, seq};
+    }
     if (r.command_received()) {
       to_log.push_back(&r);
     } else {
@@ -49,6 +65,7 @@ void SampleLogSequencer::add(const exo_msgs::SampleLogBatch& batch, std::vector<
 }
 
 void SampleLogSequencer::finish(std::uint64_t end_seq) {
+  end_hold();
   if (end_seq > next_seq_) {
     add_gap(next_seq_, end_seq - 1, GapReason::not_received);
     next_seq_ = end_seq;

@@ -27,12 +27,25 @@ struct LogGap {
   [[nodiscard]] std::uint64_t size() const noexcept { return last_seq - first_seq + 1; }
 };
 
+/// A run of consecutive samples whose command was not there by the next tick: the plant held an
+/// older torque (or the safe one) over all of them. A host stall shows as one.
+struct TorqueHold {
+  std::uint64_t first_seq = 0;
+  std::uint64_t last_seq = 0;  ///< inclusive
+  [[nodiscard]] std::uint64_t size() const noexcept { return last_seq - first_seq + 1; }
+};
+
 class SampleLogSequencer {
  public:
+  /// Holds shorter than `min_hold_samples` are not listed (single misses are routine).
+  explicit SampleLogSequencer(std::uint64_t min_hold_samples = 5) : min_hold_(min_hold_samples) {}
+
   /// Appends to `to_log` the records of `batch` to log now, in seq order (pointers into `batch`).
   void add(const exo_msgs::SampleLogBatch& batch, std::vector<const exo_msgs::SampleLog*>& to_log);
   /// End of the run at `end_seq` (exclusive): whatever was not seen below it is a gap.
   void finish(std::uint64_t end_seq);
+  /// The holds of at least min_hold_samples seen so far (a sample not received ends a run).
+  [[nodiscard]] const std::vector<TorqueHold>& holds() const noexcept { return holds_; }
 
   [[nodiscard]] std::uint64_t next_seq() const noexcept { return next_seq_; }
   [[nodiscard]] std::uint64_t lost() const noexcept { return lost_; }
@@ -47,6 +60,7 @@ class SampleLogSequencer {
 
  private:
   void add_gap(std::uint64_t first, std::uint64_t last, GapReason reason);
+  void end_hold();
 
   std::uint64_t next_seq_ = 0;
   std::uint64_t next_batch_ = 0;
@@ -55,6 +69,10 @@ class SampleLogSequencer {
   std::uint64_t duplicates_ = 0;
   std::uint64_t plant_dropped_ = 0;
   std::vector<LogGap> gaps_;
+  std::uint64_t min_hold_;
+  bool in_hold_ = false;
+  TorqueHold hold_;
+  std::vector<TorqueHold> holds_;
 };
 
 }  // namespace exo

@@ -33,3 +33,5 @@ exo_distributed_test(monitor_pause 90
   ${dist_dir}/monitor_pause_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 160)
 exo_distributed_test(watchdog 90
   ${dist_dir}/watchdog_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 180)
+exo_distributed_test(lockstep_monitor_pause 90
+  ${dist_dir}/lockstep_pause_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 20)  # shares lockstep_noise's range: never at once (RESOURCE_LOCK)

@@ -7,12 +7,13 @@
 namespace exo {
 namespace {
 
-exo_msgs::SampleLog record(std::uint64_t seq, bool with_command = true) {
+exo_msgs::SampleLog record(std::uint64_t seq, bool with_command = true, bool on_time = true) {
   exo_msgs::SampleLog r;
   exo_msgs::PlantTruth t;
   t.seq(seq);
   r.truth(t);
   r.command_received(with_command);
+  r.command_on_time(with_command && on_time);
   return r;
 }
 
@@ -99,6 +100,26 @@ TEST(SampleLogSequencer, FinishTurnsTheMissingTailIntoAGap) {
   EXPECT_EQ(s.next_seq(), 10u);
   s.finish(5);  // an earlier end changes nothing
   EXPECT_EQ(s.lost(), 8u);
+}
+
+TEST(SampleLogSequencer, ListsRunsOfLateCommandsFromTheMinimumLengthOn) {
+  SampleLogSequencer s(3);
+  std::vector<const exo_msgs::SampleLog*> logged;
+  const bool late = false;
+  const auto b0 = batch(0, {record(0), record(1, true, late), record(2, true, late), record(3),  // 2: too short
+                            record(4, true, late), record(5, false), record(6, true, late), record(7)});
+  const auto b1 = batch(1, {record(8, true, late), record(9, true, late), record(10, true, late),
+                            /* 11 never received: ends the run */ record(12, true, late)});
+  s.add(b0, logged);
+  s.add(b1, logged);
+  s.finish(13);
+  ASSERT_EQ(s.holds().size(), 2u);
+  EXPECT_EQ(s.holds()[0].first_seq, 4u);  // late, no command, late: one hold of 3
+  EXPECT_EQ(s.holds()[0].last_seq, 6u);
+  EXPECT_EQ(s.holds()[1].first_seq, 8u);
+  EXPECT_EQ(s.holds()[1].last_seq, 10u);
+  // Late commands are still logged: a hold is about timing, not about the log.
+  EXPECT_EQ(logged.size(), 11u);
 }
 
 TEST(SampleLogSequencer, KeepsThePlantsDropCount) {
