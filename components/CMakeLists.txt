@@ -23,6 +23,7 @@ add_subdirectory(simulator)
 
 # Issue 3: real-time helpers (no DDS) and the Fast DDS transport layer.
 add_subdirectory(realtime)
+add_subdirectory(shm_cleanup)
 if(EXO_BUILD_DDS)
   find_package(fastcdr REQUIRED)
   find_package(fastrtps 2.9 REQUIRED)

@@ -6,17 +6,16 @@ add_library(exo_launch_core STATIC
   host.cpp
   launch_file.cpp
   outcome.cpp
-  shm_cleanup.cpp
   supervisor.cpp
   variables.cpp)
 add_library(exo::launch_core ALIAS exo_launch_core)
 # Headers are included as "launch/<file>.h".
 target_include_directories(exo_launch_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(exo_launch_core PUBLIC fmt::fmt PRIVATE yaml-cpp exo::warnings)
+target_link_libraries(exo_launch_core PUBLIC fmt::fmt PRIVATE exo::shm_cleanup yaml-cpp exo::warnings)
 target_compile_features(exo_launch_core PUBLIC cxx_std_20)
 
 add_executable(exo-launch exo_launch_main.cpp)
-target_link_libraries(exo-launch PRIVATE exo::launch_core CLI11::CLI11 fmt::fmt exo::warnings)
+target_link_libraries(exo-launch PRIVATE exo::launch_core exo::shm_cleanup CLI11::CLI11 fmt::fmt exo::warnings)
 # ${build_dir} defaults to the folder of exo-launch; launch/local.yaml expects exo-plant & co there.
 if(NOT CMAKE_RUNTIME_OUTPUT_DIRECTORY)
   set_target_properties(exo-launch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -15,7 +15,7 @@
 #include "launch/console.h"
 #include "launch/host.h"
 #include "launch/launch_file.h"
-#include "launch/shm_cleanup.h"
+#include "shm_cleanup/shm_cleanup.h"
 #include "launch/supervisor.h"
 
 namespace {
@@ -61,7 +61,7 @@ void print_plan(const exo::launch::LaunchPlan& plan) {
 }
 
 int clean_shm_only() {
-  const auto result = exo::launch::remove_stale_fastdds_files({});
+  const auto result = exo::shm::remove_stale_fastdds_files({});
   for (const auto& name : result.removed) {
     fmt::print("removed /dev/shm/{}\n", name);
   }

@@ -22,7 +22,7 @@
 
 #include "launch/host.h"
 #include "launch/line_splitter.h"
-#include "launch/shm_cleanup.h"
+#include "shm_cleanup/shm_cleanup.h"
 #include "launch/unique_fd.h"
 
 namespace exo::launch {
@@ -165,7 +165,7 @@ struct Supervisor::Impl {
       child.outcome.required = child.spec->required;
       children.push_back(std::move(child));
     }
-    const timespec shm_reference = file_clock_now();
+    const timespec shm_reference = shm::file_clock_now();
     run_start = Clock::now();
     console.info(fmt::format("run '{}' ({}): {} process(es); the run ends when {}", plan.name, plan.source_path,
                              children.size(),
@@ -193,7 +193,7 @@ struct Supervisor::Impl {
       close_output(child);
     }
     if (plan.shutdown.clean_shm) {
-      report_shm(remove_stale_fastdds_files(ShmCleanupOptions{"/dev/shm", shm_reference}));
+      report_shm(shm::remove_stale_fastdds_files(shm::CleanupOptions{"/dev/shm", shm_reference, true}));
     }
     outcomes.clear();
     for (const auto& child : children) {
@@ -583,7 +583,7 @@ struct Supervisor::Impl {
     }
   }
 
-  void report_shm(const ShmCleanupResult& result) {
+  void report_shm(const shm::CleanupResult& result) {
     constexpr std::size_t kNamesShown = 8;
     if (!result.removed.empty()) {
       const std::size_t shown = std::min(result.removed.size(), kNamesShown);

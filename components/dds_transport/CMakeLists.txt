@@ -1,7 +1,8 @@
 # The only library that includes Fast DDS (besides the process mains). Needs the generated types
 # (exo::idl, from idl/) and the QoS profiles file, whose source-tree path is the default.
 exo_component(dds_transport
-  SOURCES participant.cpp endpoint.cpp shm_cleanup.cpp
-  PUBLIC_DEPS exo::idl fastrtps fastcdr)
+  SOURCES participant.cpp endpoint.cpp
+  PUBLIC_DEPS exo::idl fastrtps fastcdr
+  PRIVATE_DEPS exo::shm_cleanup)
 target_compile_definitions(exo_dds_transport PRIVATE
   EXO_QOS_DEFAULT_FILE="${PROJECT_SOURCE_DIR}/idl/qos_profiles.xml")

@@ -1,5 +1,5 @@
 #include "dds_transport/participant.h"
-#include "dds_transport/shm_cleanup.h"
+#include "shm_cleanup/shm_cleanup.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -111,7 +111,7 @@ DdsParticipant::~DdsParticipant() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   // Fast DDS 2.9 often leaves lock-less port files behind even on a clean shutdown when peers
   // stop at slightly different times; the last process out removes what nobody uses any more.
-  (void)clean_stale_fastdds_shm();
+  (void)shm::remove_stale_fastdds_files();
 }
 
 fdds::Topic* DdsParticipant::topic(const std::string& name, detail::TypeFactory make_type) {

@@ -2,7 +2,7 @@
 # compared with (docs/dds.md). include()d by tests/benchmarks/CMakeLists.txt when EXO_BUILD_DDS is on.
 if(TARGET exo::dds_transport AND TARGET exo::realtime)
   add_executable(exo-dds-floor ${CMAKE_CURRENT_LIST_DIR}/dds_floor.cpp)
-  target_link_libraries(exo-dds-floor PRIVATE exo::dds_transport exo::realtime CLI11::CLI11 exo::warnings)
+  target_link_libraries(exo-dds-floor PRIVATE exo::dds_transport exo::realtime exo::shm_cleanup CLI11::CLI11 exo::warnings)
   target_include_directories(exo-dds-floor PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   # Next to exo-plant & co (the benchmark script runs them from one folder).
   if(NOT CMAKE_RUNTIME_OUTPUT_DIRECTORY)

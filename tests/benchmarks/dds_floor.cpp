@@ -31,7 +31,7 @@
 #include "dds_transport/endpoint.h"
 #include "dds_transport/exo_types.h"
 #include "dds_transport/participant.h"
-#include "dds_transport/shm_cleanup.h"
+#include "shm_cleanup/shm_cleanup.h"
 #include "dds_transport/topics.h"
 #include "realtime/clock.h"
 #include "realtime/periodic_ticker.h"
@@ -560,7 +560,7 @@ int main(int argc, char** argv) {
     if (options.role == "plant") return run_plant(options, -1);
 
     // role=all: the same executable as three (or four) processes, so each has its own participant.
-    const auto stale = exo::dds::clean_stale_fastdds_shm();
+    const auto stale = exo::shm::remove_stale_fastdds_files();
     if (!stale.removed.empty()) {
       std::cerr << "exo-dds-floor: removed " << stale.removed.size() << " stale Fast DDS shm files\n";
     }
@@ -577,7 +577,7 @@ int main(int argc, char** argv) {
       }
     }
     // Fast DDS can leave port files a peer re-created while their owner was closing (docs/dds.md).
-    const auto leftovers = exo::dds::clean_stale_fastdds_shm();
+    const auto leftovers = exo::shm::remove_stale_fastdds_files();
     if (!leftovers.removed.empty()) {
       std::cerr << "exo-dds-floor: removed " << leftovers.removed.size() << " Fast DDS shm files left after the run\n";
     }

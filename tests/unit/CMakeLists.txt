@@ -11,6 +11,7 @@ add_subdirectory(safety)
 
 # Issue 3: real-time helpers and the Fast DDS transport layer.
 add_subdirectory(realtime)
+add_subdirectory(shm_cleanup)
 if(EXO_BUILD_DDS)
   add_subdirectory(dds_transport)
   add_subdirectory(process_support)
