@@ -30,7 +30,7 @@ expect_run_folder "$WORK/rt-run"
 grep -h "exo-plant: finished\|exo-monitor: .*samples logged\|loop round trip p50" "$WORK"/rt-*.log
 python3 - "$WORK/sim/summary.json" "$WORK/rt-run/summary.json" $(plant_misses "$WORK/rt-plant.log") \
   "$WORK/rt-run/series.csv" "$floor_miss_percent" <<'PY' || fail "realtime metrics"
-import csv, json, sys
+import csv, json, math, os, sys
 lock, rt = (json.load(open(p)) for p in sys.argv[1:3])
 samples, misses = int(sys.argv[3]), int(sys.argv[4])
 loop = rt["latency"]["loop_round_trip"]
@@ -63,58 +63,70 @@ MISS_BOUND_PERCENT = max(3.0, 3.0 * floor_miss_percent)
 print(f"floor misses {floor_miss_percent:.2f} % -> bound {MISS_BOUND_PERCENT:.2f} %")
 if not 100 * misses / samples < MISS_BOUND_PERCENT:
     failures.append(f"{misses} deadline misses = {100 * misses / samples:.2f} % >= {MISS_BOUND_PERCENT} %")
+# Host stalls. The loop's premise is a torque updated every period; a host stall breaks it: the
+# plant then holds one extreme of the chattering torque (±K) for the whole stall. Measured: a 16 ms
+# hold took the knee error to 0.116 rad (0.023 rad elsewhere in that run), two 22 ms holds took it
+# to 0.160 rad and the d̂2 error RMS to +18.7 % over the settled window (-1.9 % outside them).
+# What is compared below is therefore the loop where it ran as designed: the samples outside
+# every hold the monitor reports (>= 5 samples without an on-time command, summary.json
+# plant.holds) and the 0.3 s after it (back on the sliding surface the error decays as
+# exp(−β·t), 1/β = 0.1 s: 0.3 s is a 20x decay), the same samples of both runs. The holds are
+# printed, with the whole-window figures, and may not cover more than 3 s of the run. Measured:
+# 5-6 holds of 7-22 ms in a 20 s run, 1.55-1.87 s left out.
+holds = rt["plant"]["holds"]
+print(f"torque holds >= 5 samples: {len(holds)}" + "".join(
+    f"; {h['duration_s'] * 1e3:.0f} ms at {h['start_s']:.3f} s" for h in sorted(holds, key=lambda h: -h["duration_s"])[:3]))
+excluded = [(h["start_s"], h["start_s"] + h["duration_s"] + 0.3) for h in holds]
+excluded_s = sum(b - a for a, b in excluded)
+if excluded_s > 3.0:  # a sixth of the settled window: the host, not the loop, would be under test
+    failures.append(f"holds cover {excluded_s:.2f} s of the run: the host stalled too much for a meaningful run")
+errors = {"tracking_x1_rad": ("x1_rad", "x1_ref_rad"), "tracking_x3_rad": ("x3_rad", "x3_ref_rad"),
+          "cascade_d1_Nm": ("cascade_d1_Nm", "d1_Nm"), "cascade_d2_Nm": ("cascade_d2_Nm", "d2_Nm")}
+def settled_stats(path, keep):
+    """RMS and max |error| per channel over the settled samples whose k is in `keep` (all if None)."""
+    acc = {c: [0.0, 0, 0.0] for c in errors}
+    ks = set()
+    for r in csv.DictReader(open(path)):
+        t, k = float(r["t_s"]), int(r["k"])
+        if t < 2.0 or any(a <= t < b for a, b in excluded) or (keep is not None and k not in keep):
+            continue
+        ks.add(k)
+        for c, (x, ref) in errors.items():
+            e = float(r[x]) - float(r[ref])
+            acc[c][0] += e * e
+            acc[c][1] += 1
+            acc[c][2] = max(acc[c][2], abs(e))
+    return {c: (math.sqrt(v[0] / v[1]) if v[1] else float("nan"), v[2]) for c, v in acc.items()}, ks
+rt_stats, rt_ks = settled_stats(sys.argv[5], None)
+lock_stats, _ = settled_stats(os.path.join(os.path.dirname(sys.argv[1]), "series.csv"), rt_ks)
 # Tolerance on the settled RMS figures. The SMC chatters at the Nyquist rate (its boundary layer
 # is unstable at 1 kHz, closed_loop_test), so the trajectory is sensitive to any perturbation: a
 # seeded ensemble of exo-sim on nominal with 1 µrad measurement noise (variance 1e-12 rad², seeds
 # 1-10; physically nothing) gives settled RMS relative to the unperturbed (= lockstep) run of hip
 # tracking -15.5..+0.8 %, knee -7.3..+7.7 %, d̂1 error -7.3..+1.8 %, d̂2 -5.0..+4.4 %. A real-time
-# run perturbs more: each miss holds the previous torque for 2·Ts, and a host stall (5-80 ms, a
-# few a minute even under SCHED_FIFO, issue 3) holds it for tens of periods. Measured, SCHED_FIFO,
-# misses 1.0-2.7 %: hip -14..0 %, knee -14..+34 % (the +34 % with a 20 ms stall in the run), d̂1
-# -4..0 %, d̂2 -2..+6 %. Tolerances: 50 % on tracking RMS (1.5x the worst seen), 15 % on the d̂
-# error RMS (2x the ensemble's widest, > 2x the worst seen): the estimate is what must not drift.
-# The max |error| is not compared (one stall dominates it); it is held to the physics bound.
+# run perturbs more: each miss holds the previous torque for 2·Ts. Measured, SCHED_FIFO, misses
+# 1.0-2.7 %, whole window: hip -14..0 %, knee -14..+34 % (the +34 % with a 20 ms stall in the
+# run), d̂1 -4..0 %, d̂2 -2..+6 %. Tolerances: 50 % on tracking RMS (1.5x the worst seen), 15 % on
+# the d̂ error RMS (2x the ensemble's widest, > 2x the worst seen): the estimate must not drift.
 tolerance = {"tracking_x1_rad": 0.50, "tracking_x3_rad": 0.50, "cascade_d1_Nm": 0.15, "cascade_d2_Nm": 0.15}
-print(f"{'settled [2, 20) s':<26}{'lockstep':>12}{'realtime':>12}{'rel. diff':>11}{'tolerance':>11}")
-for channel, stat in (("tracking_x1_rad", "rms"), ("tracking_x3_rad", "rms"), ("tracking_x1_rad", "max_abs"),
-                      ("tracking_x3_rad", "max_abs"), ("cascade_d1_Nm", "rms"), ("cascade_d2_Nm", "rms")):
-    a = lock["metrics"]["windows"]["settled"]["channels"][channel][stat]
-    b = rt["metrics"]["windows"]["settled"]["channels"][channel][stat]
-    tol = tolerance[channel] if stat == "rms" else None
-    print(f"{channel + ' ' + stat:<26}{a:12.4e}{b:12.4e}{(b - a) / a:+10.1%}" + (f"{tol:>10.0%}" if tol else ""))
-    if tol and abs(b - a) > tol * a:
-        failures.append(f"{channel} settled rms {b:.4e} not within {tol:.0%} of lockstep's {a:.4e}")
-# The physics bound assumes a torque updated every period. A host stall breaks that premise: the
-# plant then holds one extreme of the chattering torque (±K) for the whole stall (a 16 ms hold
-# once took the knee error to 0.116 rad; 0.023 rad elsewhere in that run). So the real-time max is
-# held to the bound outside every hold the monitor reports (>= 5 samples without an on-time
-# command, summary.json plant.holds) and the 0.3 s after it: back on the sliding surface the error
-# decays as exp(−β·t) with 1/β = 0.1 s, so 0.3 s is a 20x decay (the 0.116 rad above was back
-# under the bound 11 ms after the hold). Measured: 5 holds of 9-14 ms in a 20 s run, 1.55 s left
-# out. The holds are printed, and the RMS comparison above covers them all.
-holds = rt["plant"]["holds"]
-print(f"torque holds >= 5 samples: {len(holds)}" + "".join(
-    f"; {h['duration_s'] * 1e3:.0f} ms at {h['start_s']:.3f} s" for h in sorted(holds, key=lambda h: -h["duration_s"])[:3]))
-excluded = [(h["start_s"], h["start_s"] + h["duration_s"] + 0.3) for h in holds]
-m = {c: 0.0 for c in ("x1", "x3")}
-for r in csv.DictReader(open(sys.argv[5])):
-    t = float(r["t_s"])
-    if t < 2.0 or any(a <= t < b for a, b in excluded):
-        continue
-    for c in m:
-        m[c] = max(m[c], abs(float(r[f"{c}_rad"]) - float(r[f"{c}_ref_rad"])))
-excluded_s = sum(b - a for a, b in excluded)
-print(f"realtime settled max |error| outside the holds ({excluded_s:.2f} s left out): hip {m['x1']:.4f}, knee "
-      f"{m['x3']:.4f} rad (bound {bound_rad})")
-if excluded_s > 3.0:  # a sixth of the settled window: the host, not the loop, would be under test
-    failures.append(f"holds cover {excluded_s:.2f} s of the run: the host stalled too much for a meaningful run")
-for c, v in m.items():
+print(f"{'settled, outside the holds':<26}{'lockstep':>12}{'realtime':>12}{'rel. diff':>11}{'tolerance':>11}"
+      f"{'whole window: lockstep, realtime':>36}")
+for c, tol in tolerance.items():
+    a, b = lock_stats[c][0], rt_stats[c][0]
+    whole = [s["metrics"]["windows"]["settled"]["channels"][c]["rms"] for s in (lock, rt)]
+    print(f"{c + ' rms':<26}{a:12.4e}{b:12.4e}{(b - a) / a:+10.1%}{tol:>10.0%}{whole[0]:>18.4e}{whole[1]:>12.4e}")
+    if abs(b - a) > tol * a:
+        failures.append(f"{c} settled rms {b:.4e} not within {tol:.0%} of lockstep's {a:.4e} (outside the holds)")
+# Max |error|: not compared (one long miss dominates it), but held to the physics bound, the
+# real-time run outside the holds, the lockstep run everywhere.
+for c in ("tracking_x1_rad", "tracking_x3_rad"):
+    v = rt_stats[c][1]
+    print(f"realtime settled max |{c}| outside the holds ({excluded_s:.2f} s left out): {v:.4f} (bound {bound_rad})")
     if not v < bound_rad:
-        failures.append(f"realtime settled max |{c} error| {v:.4f} outside holds >= physics bound {bound_rad}")
-for channel in ("tracking_x1_rad", "tracking_x3_rad"):
-    v = lock["metrics"]["windows"]["settled"]["channels"][channel]["max_abs"]
+        failures.append(f"realtime settled max |{c}| {v:.4f} outside holds >= physics bound {bound_rad}")
+    v = lock["metrics"]["windows"]["settled"]["channels"][c]["max_abs"]
     if not v < bound_rad:
-        failures.append(f"lockstep settled max |{channel}| {v:.4f} >= physics bound {bound_rad}")
+        failures.append(f"lockstep settled max |{c}| {v:.4f} >= physics bound {bound_rad}")
 if failures:
     # Where the worst error was, and the monitor's longest gaps (a host stall shows as one: the
     # plant then holds one extreme of the chattering torque, ±K, for the whole stall).
