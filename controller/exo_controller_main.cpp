@@ -68,16 +68,11 @@ int main(int argc, char** argv) {
     exo::NodePresence presence(participant, "controller", counters);
     presence.set_realtime_settings(exo::rt::describe(rt_report));
 
-    const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
-    const auto timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
-    if (!estimates.wait_for_matched(1, timeout_ns) || !commands.wait_for_matched(1, timeout_ns)) {
-      if (exo::rt::stop_requested()) return 130;
-      std::cerr << "exo-controller: error: exo-observer and exo-plant did not match within " << options.peer_timeout_s
-                << " s on domain " << participant.domain_id() << "\n";
-      presence.set_state(exo_msgs::PROCESS_FAILED);
-      return 3;
+    if (const auto failed = exo::start_when_matched(
+            presence, participant, options, "exo-controller", "exo-observer and exo-plant",
+            [&](auto timeout) { return estimates.wait_for_matched(1, timeout) && commands.wait_for_matched(1, timeout); })) {
+      return *failed;
     }
-    presence.set_state(exo_msgs::PROCESS_RUNNING);
     std::cout << fmt::format("exo-controller: ready on domain {}: SMC β=({}, {}) K=({}, {}) μ={} ({})\n",
                              participant.domain_id(), scenario.controller.beta(0), scenario.controller.beta(1),
                              scenario.controller.k(0), scenario.controller.k(1), scenario.controller.mu,

@@ -69,16 +69,11 @@ int main(int argc, char** argv) {
     exo::NodePresence presence(participant, "observer", counters);
     presence.set_realtime_settings(exo::rt::describe(rt_report));
 
-    const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
-    const auto timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout);
-    if (!measurements.wait_for_matched(1, timeout_ns) || !estimates.wait_for_matched(1, timeout_ns)) {
-      if (exo::rt::stop_requested()) return 130;
-      std::cerr << "exo-observer: error: exo-plant and exo-controller did not match within " << options.peer_timeout_s
-                << " s on domain " << participant.domain_id() << "\n";
-      presence.set_state(exo_msgs::PROCESS_FAILED);
-      return 3;
+    if (const auto failed = exo::start_when_matched(
+            presence, participant, options, "exo-observer", "exo-plant and exo-controller",
+            [&](auto timeout) { return measurements.wait_for_matched(1, timeout) && estimates.wait_for_matched(1, timeout); })) {
+      return *failed;
     }
-    presence.set_state(exo_msgs::PROCESS_RUNNING);
     std::cout << fmt::format("exo-observer: ready on domain {}: {}{} feeding the controller ({})\n",
                              participant.domain_id(), node.runs_cascade() ? "cascade " : "", node.runs_ekf() ? "ekf " : "",
                              exo::to_string(node.feedback_kind()), exo::rt::describe(rt_report))

@@ -185,6 +185,23 @@ void linger_for_monitor(const NodePresence& presence, std::chrono::duration<doub
   }
 }
 
+std::optional<int> start_when_matched(NodePresence& presence, const dds::DdsParticipant& participant,
+                                      const NodeOptions& options, const std::string& program,
+                                      const std::string& peers,
+                                      const std::function<bool(std::chrono::nanoseconds)>& matched) {
+  const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(options.peer_timeout_s));
+  if (!matched(timeout)) {
+    if (rt::stop_requested()) return 130;
+    std::cerr << program << ": error: " << peers << " did not match within " << options.peer_timeout_s
+              << " s on domain " << participant.domain_id() << "\n";
+    presence.set_state(exo_msgs::PROCESS_FAILED);
+    return 3;
+  }
+  presence.set_state(exo_msgs::PROCESS_RUNNING);
+  return std::nullopt;
+}
+
 int serve_until_plant_ends(NodePresence& presence, const NodeCounters& counters, const std::string& program) {
   while (!presence.ended("plant") && !rt::wait_for_stop(std::chrono::milliseconds(20))) {
   }

@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -123,6 +124,15 @@ class NodePresence {
 /// at most `limit`, so reliable samples still in flight to it are delivered (lockstep logs must be
 /// complete). Returns at once on a stop signal.
 void linger_for_monitor(const NodePresence& presence, std::chrono::duration<double> limit = std::chrono::seconds(10));
+
+/// The start of a reactive process (observer, controller): waits up to --peer-timeout until
+/// `matched(timeout)` holds (its reader and writer matched their peers), then reports RUNNING and
+/// returns nullopt. Otherwise prints "<program>: error: <peers> did not match within T s on domain
+/// D", reports FAILED and returns the exit code: 3, or 130 after SIGINT/SIGTERM.
+std::optional<int> start_when_matched(NodePresence& presence, const dds::DdsParticipant& participant,
+                                      const NodeOptions& options, const std::string& program,
+                                      const std::string& peers,
+                                      const std::function<bool(std::chrono::nanoseconds)>& matched);
 
 /// The rest of a reactive process's life (observer, controller), whose work happens in its DDS
 /// listener: waits until the plant ended (or a stop signal), reports FINISHED, lingers for the
