@@ -9,6 +9,7 @@
 
 #include "closed_loop/closed_loop.h"
 #include "dds_transport/exo_types.h"
+#include "process_support/input_sequence.h"
 #include "process_support/node.h"
 #include "process_support/wire.h"
 #include "realtime/clock.h"
@@ -33,28 +34,13 @@ int main(int argc, char** argv) {
     exo::dds::Writer<exo_msgs::TorqueCommand> commands(participant, profiles.control_writer);
     exo_msgs::TorqueCommand last_command;
     exo::NodeCounters counters;
-    bool have_last = false;
-    std::uint64_t last_seq = 0;
+    exo::InputSequence inputs(counters);
     exo::dds::Reader<exo_msgs::StateEstimate> estimates(
         participant, profiles.control_reader, [&](const exo_msgs::StateEstimate& e) {
           const std::int64_t received = exo::rt::now_ns();
-          if (!exo::wire::finite(e)) {
-            counters.non_finite_inputs.fetch_add(1, std::memory_order_relaxed);
-            return;
-          }
-          if (have_last && e.seq() == last_seq) {  // a resent sample (lockstep): answer from the cache
-            (void)commands.write(last_command);
-            return;
-          }
-          if (have_last && e.seq() < last_seq) {
-            counters.stale_inputs.fetch_add(1, std::memory_order_relaxed);
-            return;
-          }
-          if (have_last && e.seq() > last_seq + 1) {
-            counters.lost_samples.fetch_add(e.seq() - last_seq - 1, std::memory_order_relaxed);
-          }
-          have_last = true;
-          last_seq = e.seq();
+          const exo::InputVerdict verdict = inputs.admit(exo::wire::finite(e), e.seq());
+          if (verdict == exo::InputVerdict::repeat) (void)commands.write(last_command);  // a resend: the cache
+          if (verdict != exo::InputVerdict::fresh) return;
           const exo::ControlOutput u =
               controller.step(e.t_s(), exo::wire::measured_angles(e), exo::wire::feedback_estimate(e));
           exo_msgs::TorqueCommand c = exo::wire::command(e, u);
@@ -62,8 +48,7 @@ int main(int argc, char** argv) {
           c.controller_publish_ns(exo::rt::now_ns());
           (void)commands.write(c);
           last_command = c;
-          counters.samples_processed.fetch_add(1, std::memory_order_relaxed);
-          counters.last_seq.store(e.seq(), std::memory_order_relaxed);
+          inputs.processed(e.seq());
         });
     exo::NodePresence presence(participant, "controller", counters);
     presence.set_realtime_settings(exo::rt::describe(rt_report));

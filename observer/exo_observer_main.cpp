@@ -10,6 +10,7 @@
 
 #include "closed_loop/closed_loop.h"
 #include "dds_transport/exo_types.h"
+#include "process_support/input_sequence.h"
 #include "process_support/node.h"
 #include "process_support/wire.h"
 #include "realtime/clock.h"
@@ -34,37 +35,21 @@ int main(int argc, char** argv) {
     exo::dds::DdsParticipant participant(exo::participant_options("observer", options));
     exo::dds::Writer<exo_msgs::StateEstimate> estimates(participant, profiles.control_writer);
     exo::NodeCounters counters;
-    bool have_last = false;
-    std::uint64_t last_seq = 0;
     exo_msgs::StateEstimate last_estimate;
+    exo::InputSequence inputs(counters);
     exo::dds::Reader<exo_msgs::JointMeasurement> measurements(
         participant, profiles.control_reader_in_order, [&](const exo_msgs::JointMeasurement& m) {
           const std::int64_t received = exo::rt::now_ns();
-          if (!exo::wire::finite(m)) {
-            counters.non_finite_inputs.fetch_add(1, std::memory_order_relaxed);
-            return;
-          }
-          if (have_last && m.seq() == last_seq) {  // the plant resent y_k (lockstep): answer from the cache
-            (void)estimates.write(last_estimate);
-            return;
-          }
-          if (have_last && m.seq() < last_seq) {
-            counters.stale_inputs.fetch_add(1, std::memory_order_relaxed);
-            return;
-          }
-          if (have_last && m.seq() > last_seq + 1) {
-            counters.lost_samples.fetch_add(m.seq() - last_seq - 1, std::memory_order_relaxed);
-          }
-          have_last = true;
-          last_seq = m.seq();
+          const exo::InputVerdict verdict = inputs.admit(exo::wire::finite(m), m.seq());
+          if (verdict == exo::InputVerdict::repeat) (void)estimates.write(last_estimate);  // y_k resent: the cache
+          if (verdict != exo::InputVerdict::fresh) return;
           const exo::ObserverNode::Output out = node.step(exo::wire::observer_input(m), state);
           exo_msgs::StateEstimate e = exo::wire::estimate(m, node, out);
           e.observer_receive_ns(received);
           e.observer_publish_ns(exo::rt::now_ns());
           (void)estimates.write(e);
           last_estimate = e;
-          counters.samples_processed.fetch_add(1, std::memory_order_relaxed);
-          counters.last_seq.store(m.seq(), std::memory_order_relaxed);
+          inputs.processed(m.seq());
         });
     exo::NodePresence presence(participant, "observer", counters);
     presence.set_realtime_settings(exo::rt::describe(rt_report));

@@ -20,6 +20,7 @@
 #include "dds_transport/exo_types.h"
 #include "process_support/latest_value.h"
 #include "process_support/node.h"
+#include "process_support/realtime_sample_log.h"
 #include "process_support/spsc_ring.h"
 #include "process_support/wire.h"
 #include "realtime/clock.h"
@@ -86,16 +87,6 @@ exo_msgs::JointMeasurement measurement_of(const MeasurementCopy& c) noexcept {
   return m;
 }
 
-/// Samples whose command has not come yet (realtime): a ring indexed by seq.
-class PendingSamples {
- public:
-  static constexpr std::uint64_t capacity = 1024;  // > the longest grace (1000 ticks)
-  exo_msgs::SampleLog& at(std::uint64_t seq) noexcept { return slots_[seq % capacity]; }
-
- private:
-  std::vector<exo_msgs::SampleLog> slots_ = std::vector<exo_msgs::SampleLog>(capacity);
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -124,9 +115,9 @@ int main(int argc, char** argv) {
     const std::uint64_t n = scenario.sample_count();
     const std::int64_t period_ns = std::llround(1e9 * scenario.sample_period_s());
     // A record waits this many ticks for its command before it is logged without one: 0.1 s, at
-    // most 1000 ticks (PendingSamples' size), i.e. 0.1 s up to 10 kHz.
-    const std::uint64_t grace_ticks =
-        std::clamp<std::uint64_t>(static_cast<std::uint64_t>(0.1 * scenario.sample_rate_hz), 2, 1000);
+    // most RealtimeSampleLog::max_grace_ticks, i.e. 0.1 s up to 10 kHz.
+    const std::uint64_t grace_ticks = std::clamp<std::uint64_t>(static_cast<std::uint64_t>(0.1 * scenario.sample_rate_hz), 2,
+                                                                 exo::RealtimeSampleLog::max_grace_ticks);
     const std::uint64_t watchdog_ticks =
         command_timeout_ms > 0.0
             ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(command_timeout_ms * 1e-3 *
@@ -338,9 +329,8 @@ int main(int argc, char** argv) {
       if (counters.run_end_ns.load() == 0) counters.run_end_ns.store(exo::rt::now_ns());
     } else {
       exo::rt::PeriodicTicker ticker(period_ns, exo::rt::now_ns() + 5'000'000);
-      PendingSamples pending;
+      exo::RealtimeSampleLog samples(grace_ticks);
       std::uint64_t applied_seq = no_sequence;  // seq of the command in `torque`
-      std::uint64_t newest_arrival = no_sequence;
       exo::Vec2 torque = exo::Vec2::Zero();
       bool safe_state = false;
       std::uint64_t published = 0;  // y_0 … y_{published−1} are out
@@ -348,24 +338,19 @@ int main(int argc, char** argv) {
       const auto attach_arrivals = [&](std::uint64_t published_end) {
         CommandArrival a;
         while (arrivals.try_pop(a)) {
-          const std::uint64_t j = a.command.seq();
-          newest_arrival = j;
-          if (j < done || j >= published_end) {
-            ++late_commands;  // its sample was already given up (or a seq from nowhere)
-            continue;
-          }
-          exo_msgs::SampleLog& r = pending.at(j);
-          r.command(a.command);
-          r.command_receive_ns(a.receive_ns);
-          r.loop_round_trip_ns(a.receive_ns - r.plant_publish_ns());
-          r.command_received(true);
-          round_trip_ns[j] = r.loop_round_trip_ns();
+          const std::int64_t rtt = samples.attach(a.command, a.receive_ns, published_end);
+          if (rtt >= 0) round_trip_ns[a.command.seq()] = rtt;
         }
+      };
+      const auto log_record = [&](const exo_msgs::SampleLog& r) {
+        if (!no_monitor) (void)log.push(r);
+        counters.samples_processed.store(samples.done(), std::memory_order_relaxed);
+        counters.last_seq.store(samples.done() - 1, std::memory_order_relaxed);
       };
       accepting.store(true, std::memory_order_release);
       // Tick k: judge the command for k−1, log what is complete, advance, publish y_k. Ticks past
       // the last sample only wait (at most grace_ticks) for the last commands.
-      for (std::uint64_t k = 0; done < n; ++k) {
+      for (std::uint64_t k = 0; samples.done() < n; ++k) {
         if (exo::rt::stop_requested()) break;
         (void)ticker.wait_next();
         if (k > 0 && k <= n) {
@@ -374,31 +359,14 @@ int main(int argc, char** argv) {
             torque = {c.torque_Nm[0], c.torque_Nm[1]};  // zero-order hold of the newest command
             applied_seq = c.seq;
           }
-          exo_msgs::SampleLog& previous = pending.at(k - 1);
-          if (applied_seq == k - 1) {
-            previous.command_on_time(true);
-          } else {
-            ++misses;
-            counters.deadline_misses.store(misses, std::memory_order_relaxed);
-          }
-          previous.deadline_misses(misses);
+          const bool on_time = applied_seq == k - 1;
+          if (!on_time) counters.deadline_misses.store(++misses, std::memory_order_relaxed);
           if (k < n) safe_state = watchdog.at_tick(k, applied_seq != no_sequence, applied_seq);
           counters.watchdog_trips.store(watchdog.trips(), std::memory_order_relaxed);
-          previous.watchdog_trips(watchdog.trips());
+          samples.judge(k - 1, on_time, misses, watchdog.trips());
         }
         attach_arrivals(std::min(k, n));
-        // Samples are logged in order, once judged (tick j+1 passed) and either answered, or
-        // overtaken by a newer answer (the listener drops older ones), or past their grace.
-        while (done < std::min(k, n)) {
-          exo_msgs::SampleLog& r = pending.at(done);
-          const bool overtaken = newest_arrival != no_sequence && newest_arrival >= done;
-          if (!r.command_received() && !overtaken && k - done < grace_ticks) break;
-          if (!r.command_received()) ++commands_never_received;
-          if (!no_monitor) (void)log.push(r);
-          ++done;
-          counters.samples_processed.store(done, std::memory_order_relaxed);
-          counters.last_seq.store(done - 1, std::memory_order_relaxed);
-        }
+        while (const exo_msgs::SampleLog* r = samples.next_complete(k, std::min(k, n))) log_record(*r);
         if (k >= n) {
           if (k - n >= grace_ticks) break;
           continue;
@@ -406,22 +374,18 @@ int main(int argc, char** argv) {
         if (k > 0) plant.advance(state, safe_state ? exo::CommandWatchdog::safe_torque() : torque);
         // Under the safe torque no command is in the torque held: say so to the observer.
         const std::int64_t published_ns =
-            publish_measurement(plant.sample(state), safe_state ? no_sequence : applied_seq, pending.at(k));
+            publish_measurement(plant.sample(state), safe_state ? no_sequence : applied_seq, samples.at(k));
         published = k + 1;
         if (k == 0) counters.run_start_ns.store(published_ns, std::memory_order_relaxed);
       }
       stop_listening();
-      if (done < n) {  // stopped: the log still gets every sample that was answered, up to the first that was not
+      if (samples.done() < n) {  // stopped: the log still gets every sample that was answered, up to the first that was not
         attach_arrivals(published);
-        while (done < published && pending.at(done).command_received()) {
-          exo_msgs::SampleLog& r = pending.at(done);
-          if (done + 1 >= published) r.command_on_time(r.command_receive_ns() <= ticker.due_ns(done + 1));
-          if (!no_monitor) (void)log.push(r);
-          ++done;
-        }
-        counters.samples_processed.store(done, std::memory_order_relaxed);
-        if (done > 0) counters.last_seq.store(done - 1, std::memory_order_relaxed);
+        while (const exo_msgs::SampleLog* r = samples.next_answered(published, ticker.due_ns(published))) log_record(*r);
       }
+      done = samples.done();
+      commands_never_received = samples.never_received();
+      late_commands = samples.late();
       counters.run_end_ns.store(exo::rt::now_ns(), std::memory_order_relaxed);
     }
 
@@ -440,8 +404,10 @@ int main(int argc, char** argv) {
       tail = fmt::format(", {} commands never received, {} late, watchdog {} ticks in {} episode(s)",
                          commands_never_received, late_commands, watchdog.trips(), watchdog.episodes());
     }
-    if (log.records_dropped() + arrivals_dropped.load() > 0) {
-      tail += fmt::format(", log records dropped {} (+{} commands)", log.records_dropped(), arrivals_dropped.load());
+    if (log.records_dropped() + arrivals_dropped.load() + log.batches_failed() > 0) {
+      tail += fmt::format(", log records dropped {} (+{} commands), log batches not written {} of {}",
+                          log.records_dropped(), arrivals_dropped.load(), log.batches_failed(),
+                          log.batches_failed() + log.batches_written());
     }
     std::cout << fmt::format(
                      "exo-plant: {} {} samples in {:.2f} s, deadline misses {} ({:.3f} %), loop round trip p50 {:.1f} "

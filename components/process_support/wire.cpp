@@ -42,7 +42,6 @@ ObserverInput observer_input(const exo_msgs::JointMeasurement& m) noexcept {
   return {vec2(m.angles_rad()), vec2(m.applied_torque_Nm())};
 }
 
-Vec2 measured_angles(const exo_msgs::JointMeasurement& m) noexcept { return vec2(m.angles_rad()); }
 Vec2 measured_angles(const exo_msgs::StateEstimate& e) noexcept { return vec2(e.measured_angles_rad()); }
 
 exo_msgs::StateEstimate estimate(const exo_msgs::JointMeasurement& m, const ObserverNode& node,

@@ -12,7 +12,6 @@ namespace exo::wire {
 
 exo_msgs::JointMeasurement measurement(const PlantSample& sample, std::uint64_t applied_command_seq);
 ObserverInput observer_input(const exo_msgs::JointMeasurement& m) noexcept;
-Vec2 measured_angles(const exo_msgs::JointMeasurement& m) noexcept;
 /// The y_k an estimate is based on (forwarded by the observer).
 Vec2 measured_angles(const exo_msgs::StateEstimate& e) noexcept;
 
