@@ -59,9 +59,10 @@ int main(int argc, char** argv) {
             [&](auto timeout) { return measurements.wait_for_matched(1, timeout) && estimates.wait_for_matched(1, timeout); })) {
       return *failed;
     }
-    std::cout << fmt::format("exo-observer: ready on domain {}: {}{} feeding the controller ({})\n",
-                             participant.domain_id(), node.runs_cascade() ? "cascade " : "", node.runs_ekf() ? "ekf " : "",
-                             exo::to_string(node.feedback_kind()), exo::rt::describe(rt_report))
+    const char* runs = node.runs_cascade() && node.runs_ekf() ? "cascade and ekf" : (node.runs_ekf() ? "ekf" : "cascade");
+    std::cout << fmt::format("exo-observer: ready on domain {}: runs {}, {} feeds the controller ({})\n",
+                             participant.domain_id(), runs, exo::to_string(node.feedback_kind()),
+                             exo::rt::describe(rt_report))
               << std::flush;
     return exo::serve_until_plant_ends(presence, counters, "exo-observer");
   } catch (const std::exception& e) {
