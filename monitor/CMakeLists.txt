@@ -1,7 +1,8 @@
 # The monitor's core (no Fast DDS: the IDL's sample classes and the transport interface only) and
 # exo-monitor, its thin DDS main: subscribes to everything, logs the run folder exo-sim writes,
 # plus latency figures.
-add_library(exo_monitor_core monitor_core.cpp monitor_run.cpp sample_log_reader.cpp safe_state_log.cpp)
+add_library(exo_monitor_core monitor_core.cpp monitor_run.cpp sample_log_reader.cpp missing_commands.cpp
+  safe_state_log.cpp)
 add_library(exo::monitor_core ALIAS exo_monitor_core)
 target_include_directories(exo_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(exo_monitor_core PUBLIC exo::process_support exo::run_output exo::closed_loop exo::metrics

@@ -262,6 +262,17 @@ RunSummary MonitorCore::summary(const PeerDirectory& peers, int domain_id, const
   SampleLogFigures& log = d.sample_log;
   log.lost_samples = q.lost();
   log.no_command = q.no_command();
+  // Whatever end the run took, a sample still waiting for a later command gets none now.
+  MissingCommands missing = q.missing_commands();
+  missing.finish();
+  for (std::size_t i = 0; i < missing_command_reason_count; ++i) {
+    const auto reason = static_cast<MissingCommandReason>(i);
+    log.no_command_reasons.emplace_back(std::string(to_string(reason)), missing.count(reason));
+  }
+  for (const MissingCommandRun& r : missing.runs()) {
+    log.no_command_runs.push_back({r.first_seq, r.last_seq, std::string(to_string(r.reason))});
+  }
+  log.no_command_runs_not_listed = missing.runs_not_listed();
   for (const LogGap& g : q.gaps()) log.gaps.push_back({g.first_seq, g.last_seq, "not_received"});
   log.batches_lost = q.batches_lost();
   log.duplicates = q.duplicates();
@@ -321,11 +332,15 @@ RunResults MonitorCore::finish(const PeerDirectory& peers, int domain_id, const 
 
 void MonitorCore::print_report(const nlohmann::json& summary, std::ostream& out) {
   const auto& mon = summary["monitor"];
+  std::string why;  // the reasons met, e.g. ": command_lost 3, estimate_lost 2"
+  for (const auto& [reason, count] : mon["no_command_reasons"].items()) {
+    if (count.get<std::uint64_t>() > 0) why += fmt::format("{} {} {}", why.empty() ? ":" : ",", reason, count.get<std::uint64_t>());
+  }
   out << fmt::format(
-      "exo-monitor: {} of {} samples logged{} ({} without their own command), {} not received in {} gap(s), plant "
+      "exo-monitor: {} of {} samples logged{} ({} without their own command{}), {} not received in {} gap(s), plant "
       "deadline misses {}, foreign batches {}, spoofed statuses {}, end {}\n",
       summary["samples"].get<std::uint64_t>(), summary["expected_samples"].get<std::uint64_t>(),
-      summary["interrupted"].get<bool>() ? " (interrupted)" : "", mon["no_command"].get<std::uint64_t>(),
+      summary["interrupted"].get<bool>() ? " (interrupted)" : "", mon["no_command"].get<std::uint64_t>(), why,
       mon["not_received"].get<std::uint64_t>(), mon["gaps"].size(),
       summary["plant"]["deadline_misses"].get<std::uint64_t>(), mon["foreign_batches"].get<std::uint64_t>(),
       mon["spoofed_statuses"].get<std::uint64_t>(), mon["run_end"].get<std::string>());

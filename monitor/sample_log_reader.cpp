@@ -46,12 +46,14 @@ void SampleLogSequencer::add(const exo_msgs::SampleLogBatch& batch, std::vector<
       hold_ = {seq, seq};
     }
     if (!r.command_received()) ++no_command_;
+    missing_.record(r);
     to_log.push_back(&r);
   }
 }
 
 void SampleLogSequencer::finish(std::uint64_t end_seq) {
   end_hold();
+  missing_.finish();
   if (end_seq > next_seq_) {
     add_gap(next_seq_, end_seq - 1);
     next_seq_ = end_seq;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "exo_msgs/exo.h"
+#include "missing_commands.h"
 
 namespace exo {
 
@@ -50,6 +51,8 @@ class SampleLogSequencer {
   [[nodiscard]] std::uint64_t lost() const noexcept { return lost_; }
   /// Records handed on that the plant logged without their own command (logged, not lost).
   [[nodiscard]] std::uint64_t no_command() const noexcept { return no_command_; }
+  /// Why each of those got no command (those still waiting for a later command: MissingCommands::finish()).
+  [[nodiscard]] const MissingCommands& missing_commands() const noexcept { return missing_; }
   [[nodiscard]] const std::vector<LogGap>& gaps() const noexcept { return gaps_; }
   /// Whole batches that never arrived (their samples are in the not_received gaps).
   [[nodiscard]] std::uint64_t batches_lost() const noexcept { return batches_lost_; }
@@ -74,6 +77,7 @@ class SampleLogSequencer {
   bool in_hold_ = false;
   TorqueHold hold_;
   std::vector<TorqueHold> holds_;
+  MissingCommands missing_;
 };
 
 }  // namespace exo

@@ -19,6 +19,9 @@
 /// (accept_from), a sample from any other writer is refused as foreign, counted, and leaves the
 /// loop's state untouched; before that, every sourced sample is refused (docs/design.md, "Peers").
 ///
+/// Every output says which of the 64 seqs before its own reached this process and which this
+/// process answered (Output::inputs_seen_mask, outputs_published_mask; seq_history.h).
+///
 /// After construction on_input() allocates nothing and locks nothing (proven by
 /// tests/unit/reactive/reactive_core_test.cpp).
 
@@ -29,6 +32,7 @@
 #include "process_support/input_sequence.h"
 #include "process_support/node_counters.h"
 #include "process_support/peer_gate.h"
+#include "process_support/seq_history.h"
 #include "process_support/transport.h"
 
 namespace exo {
@@ -83,20 +87,26 @@ class ReactiveCore {
   /// A write the transport refuses is counted in counters.failed_writes.
   ReactiveStatus on_input(const Input& input, std::int64_t received_ns) noexcept {
     const bool finite = Stepper::finite(input);
+    const std::uint64_t seq = Stepper::seq(input);
     if constexpr (requires { stepper_.plausible(input); }) {
       if (finite && !stepper_.plausible(input)) {
         saturating_add(counters_.implausible_inputs);
+        seen_.mark(seq);
         return ReactiveStatus::implausible;
       }
     }
-    const ReactiveStatus status = gate_.admit(finite, Stepper::seq(input));
+    const ReactiveStatus status = gate_.admit(finite, seq);
+    // Far outside the window a seq says nothing about the samples around the newest one.
+    if (status != ReactiveStatus::future && status != ReactiveStatus::ancient) seen_.mark(seq);
     if (status == ReactiveStatus::repeat) write(state_.last_output);
     if (status != ReactiveStatus::fresh) return status;
     Output out = stepper_.step(input, state_.stepper);
+    out.inputs_seen_mask(seen_.mask_before(seq));
+    out.outputs_published_mask(published_.mask_before(seq));
     Stepper::stamp(out, received_ns, clock_());
-    write(out);
+    if (write(out)) published_.mark(seq);
     state_.last_output = out;
-    gate_.processed(Stepper::seq(input));
+    gate_.processed(seq);
     return status;
   }
 
@@ -104,8 +114,10 @@ class ReactiveCore {
   [[nodiscard]] const State& state() const noexcept { return state_; }
 
  private:
-  void write(const Output& sample) noexcept {
-    if (!outbox_.write(sample)) saturating_add(counters_.failed_writes);
+  bool write(const Output& sample) noexcept {
+    if (outbox_.write(sample)) return true;
+    saturating_add(counters_.failed_writes);
+    return false;
   }
 
   const Stepper stepper_;
@@ -115,6 +127,8 @@ class ReactiveCore {
   InputSequence gate_;
   State state_;
   PeerGate peer_gate_{counters_.foreign_inputs};
+  SeqHistory seen_;       ///< inputs from the peer that reached on_input
+  SeqHistory published_;  ///< inputs answered with an output the transport took
 };
 
 }  // namespace exo

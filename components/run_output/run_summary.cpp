@@ -58,16 +58,24 @@ void add_distributed(nlohmann::json& summary, const DistributedFigures& d, const
   summary["expected_samples"] = d.expected_samples;
 
   const SampleLogFigures& log = d.sample_log;
-  nlohmann::json gaps = nlohmann::json::array();
-  for (const SampleRange& g : log.gaps) {
-    gaps.push_back({{"first_seq", g.first_seq}, {"last_seq", g.last_seq}, {"reason", g.reason},
-                    {"start_s", static_cast<double>(g.first_seq) * ts},
-                    {"duration_s", static_cast<double>(g.size()) * ts}});
-  }
+  const auto ranges = [ts](const std::vector<SampleRange>& list) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const SampleRange& g : list) {
+      out.push_back({{"first_seq", g.first_seq}, {"last_seq", g.last_seq}, {"reason", g.reason},
+                     {"start_s", static_cast<double>(g.first_seq) * ts},
+                     {"duration_s", static_cast<double>(g.size()) * ts}});
+    }
+    return out;
+  };
+  nlohmann::json reasons = nlohmann::json::object();
+  for (const auto& [reason, count] : log.no_command_reasons) reasons[reason] = count;
   summary["monitor"] = {{"lost_samples", log.lost_samples},
                         {"not_received", log.lost_samples},
                         {"no_command", log.no_command},
-                        {"gaps", gaps},
+                        {"no_command_reasons", reasons},
+                        {"no_command_runs", ranges(log.no_command_runs)},
+                        {"no_command_runs_not_listed", log.no_command_runs_not_listed},
+                        {"gaps", ranges(log.gaps)},
                         {"batches_lost", log.batches_lost},
                         {"duplicates", log.duplicates},
                         {"plant_records_dropped", log.plant_records_dropped},

@@ -11,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -36,6 +37,11 @@ struct SampleLogFigures {
   /// both "lost_samples" and "not_received" (the one reason left).
   std::uint64_t lost_samples = 0;
   std::uint64_t no_command = 0;    ///< logged without their own command (in the run's samples, not lost)
+  /// Of those, how many per reason (every reason listed, zeros too; they sum to no_command), and
+  /// their runs with the reason (monitor/missing_commands.h).
+  std::vector<std::pair<std::string, std::uint64_t>> no_command_reasons;
+  std::vector<SampleRange> no_command_runs;
+  std::uint64_t no_command_runs_not_listed = 0;  ///< runs after the listed ones (counted in the reasons)
   std::vector<SampleRange> gaps;   ///< the runs of samples not received
   std::uint64_t batches_lost = 0;
   std::uint64_t duplicates = 0;

@@ -148,6 +148,17 @@ without = sum(1 for k in rows if not has_command(k))
 check(without == s["monitor"]["no_command"],
       f"series.csv has {without} rows without a command, summary.json counts {s['monitor']['no_command']}")
 out(f"series.csv: {len(rows)} rows ({without} without their own command) + {len(not_received)} not received = {n}")
+# Why each of those got no command: the reasons sum to them and their runs cover exactly them.
+reasons = s["monitor"]["no_command_reasons"]
+check(sum(reasons.values()) == without, f"no_command_reasons {reasons} do not sum to {without}")
+reason_of = {}
+for r in s["monitor"]["no_command_runs"]:
+    for k in range(r["first_seq"], r["last_seq"] + 1):
+        reason_of[k] = r["reason"]
+if s["monitor"]["no_command_runs_not_listed"] == 0:
+    check(set(reason_of) == {k for k in rows if not has_command(k)},
+          "no_command_runs do not cover exactly the rows without a command")
+out("without a command, why: " + (", ".join(f"{name} {v}" for name, v in sorted(reasons.items()) if v) or "none"))
 
 if kind == "plant_kill":
     last = max(rows)
@@ -294,6 +305,9 @@ for k in episode_rows:
     row_peak[name] = [max(peak_k[0], abs(u[0])), max(peak_k[1], abs(u[1]))]
     if kind == "chain_kill" and case.startswith("ctl"):
         check(not has_command(k), f"sample {k} has a command after the controller's kill")
+    if kind == "chain_kill" and not has_command(k):
+        # No command ever follows a killed observer's or controller's last one: nothing can tell.
+        check(reason_of.get(k) in (None, "undetermined"), f"sample {k} after the kill has reason {reason_of.get(k)}")
 for name, m in row_peak.items():
     check(m == ep["stages"][name]["max_abs_torque_Nm"],
           f"series.csv's {name} rows peak at {m}, the episode's log says {ep['stages'][name]['max_abs_torque_Nm']}")

@@ -110,6 +110,34 @@ TEST_F(ObserverCoreTest, SkippedSeqsAreCountedLost) {
   EXPECT_EQ(outbox.written.back().seq(), 7u);
 }
 
+TEST_F(ObserverCoreTest, EveryOutputSaysWhichEarlierSeqsCameAndWhichWereAnswered) {
+  // y_0, y_1 answered; y_2 never comes; y_3 answered; y_4 comes but its answer is refused;
+  // y_5 answered; then y_2 arrives late (seen, stale: not answered); y_6 answered.
+  core.on_input(y[0], 1);
+  core.on_input(y[1], 1);
+  core.on_input(y[3], 1);
+  outbox.refuse = true;
+  core.on_input(y[4], 1);
+  outbox.refuse = false;
+  core.on_input(y[5], 1);
+  EXPECT_EQ(core.on_input(y[2], 1), ReactiveStatus::stale);
+  core.on_input(y[6], 1);
+  ASSERT_EQ(outbox.written.size(), 5u);  // 0, 1, 3, 5, 6
+  const auto& first = outbox.written[0];
+  EXPECT_EQ(first.inputs_seen_mask(), 0u);  // nothing before seq 0
+  EXPECT_EQ(first.outputs_published_mask(), 0u);
+  // Bit i is seq − 1 − i. For y_5: 4, 3, 1, 0 seen (bits 0, 1, 3, 4); 3, 1, 0 answered (bits 1, 3, 4).
+  const auto& fifth = outbox.written[3];
+  ASSERT_EQ(fifth.seq(), 5u);
+  EXPECT_EQ(fifth.inputs_seen_mask(), 0b11011u);
+  EXPECT_EQ(fifth.outputs_published_mask(), 0b11010u);
+  // For y_6: 5, 4, 3, 2 (late), 1, 0 seen; 5, 3, 1, 0 answered.
+  const auto& sixth = outbox.written[4];
+  ASSERT_EQ(sixth.seq(), 6u);
+  EXPECT_EQ(sixth.inputs_seen_mask(), 0b111111u);
+  EXPECT_EQ(sixth.outputs_published_mask(), 0b110101u);
+}
+
 TEST_F(ObserverCoreTest, RefusedWritesAreCountedAndTheCacheStillAnswersTheResend) {
   outbox.refuse = true;
   EXPECT_EQ(core.on_input(y[0], 1), ReactiveStatus::fresh);  // stepped on, answer refused
