@@ -19,6 +19,29 @@ std::int64_t diff_or_unknown(std::int64_t later, std::int64_t earlier) noexcept 
   return (later > 0 && earlier > 0) ? later - earlier : -1;
 }
 
+/// `later − earlier` of two stamps of two clocks, `offset` = later's clock − earlier's; unknown (−1)
+/// if a stamp is unset or the offset is not known.
+std::int64_t hop_or_unknown(std::int64_t later, std::int64_t earlier, const std::optional<std::int64_t>& offset) noexcept {
+  if (!offset || later <= 0 || earlier <= 0) return -1;
+  const std::int64_t hop = later - earlier - *offset;
+  return hop < 0 ? 0 : hop;  // within the offset's uncertainty of zero
+}
+
+/// `name`'s clock against the plant's as the monitor sees both.
+std::optional<ClockOffset> offset_to_plant(const PeerDirectory& peers, std::string_view name) {
+  const auto peer = peers.latest(name);
+  const auto plant = peers.latest("plant");
+  if (!peer || !plant) return std::nullopt;
+  const auto& a = peer->boot_id();
+  const auto& b = plant->boot_id();
+  if (a == b && a != decltype(a){}) return ClockOffset{0, 0, 0, true};
+  const auto to_peer = peers.clock_offset(name);
+  const auto to_plant = peers.clock_offset("plant");
+  if (!to_peer || !to_plant) return std::nullopt;
+  return ClockOffset{to_peer->offset_ns - to_plant->offset_ns, to_peer->uncertainty_ns + to_plant->uncertainty_ns,
+                     std::min(to_peer->exchanges, to_plant->exchanges), false};
+}
+
 bool ended_state(exo_msgs::ProcessState s) noexcept {
   return s != exo_msgs::PROCESS_STARTING && s != exo_msgs::PROCESS_RUNNING;
 }
@@ -118,11 +141,22 @@ bool MonitorCore::log(const exo_msgs::SampleLog& log) noexcept {
     const auto& c = log.command();
     const auto& e = c.estimate();
     LatencyLog& l = s.latency;
-    l.plant_to_observer.add(diff_or_unknown(e.observer_receive_ns(), log.plant_publish_ns()));
+    // Each hop's two stamps are of two processes' clocks: corrected by their offset (HopClocks).
+    const auto of = [](const std::optional<ClockOffset>& o) -> std::optional<std::int64_t> {
+      if (!o) return std::nullopt;
+      return o->offset_ns;
+    };
+    const auto observer = of(s.clocks.observer);
+    const auto controller = of(s.clocks.controller);
+    const auto controller_to_observer =
+        observer && controller ? std::optional<std::int64_t>(*controller - *observer) : std::nullopt;
+    const auto plant_to_controller = controller ? std::optional<std::int64_t>(-*controller) : std::nullopt;
+    l.plant_to_observer.add(hop_or_unknown(e.observer_receive_ns(), log.plant_publish_ns(), observer));
     l.observer_compute.add(diff_or_unknown(e.observer_publish_ns(), e.observer_receive_ns()));
-    l.observer_to_controller.add(diff_or_unknown(c.controller_receive_ns(), e.observer_publish_ns()));
+    l.observer_to_controller.add(
+        hop_or_unknown(c.controller_receive_ns(), e.observer_publish_ns(), controller_to_observer));
     l.controller_compute.add(diff_or_unknown(c.controller_publish_ns(), c.controller_receive_ns()));
-    l.controller_to_plant.add(diff_or_unknown(log.command_receive_ns(), c.controller_publish_ns()));
+    l.controller_to_plant.add(hop_or_unknown(log.command_receive_ns(), c.controller_publish_ns(), plant_to_controller));
     l.loop.add(log.loop_round_trip_ns());
     s.live_loop.add(log.loop_round_trip_ns());
   }
@@ -193,6 +227,11 @@ bool MonitorCore::live_line(Clock::time_point now, std::ostream& out) noexcept {
   s.next_live += settings_.live_period;
   if (s.next_live < now) s.next_live = now + settings_.live_period;
   return true;
+}
+
+void MonitorCore::update_clocks(const PeerDirectory& peers) {
+  state_.clocks.observer = offset_to_plant(peers, "observer");
+  state_.clocks.controller = offset_to_plant(peers, "controller");
 }
 
 RunEnd MonitorCore::end_of_run(Clock::time_point now, const PeerDirectory& peers, bool stop_requested) noexcept {
@@ -310,6 +349,11 @@ RunSummary MonitorCore::summary(const PeerDirectory& peers, int domain_id, const
   }
   d.realtime_settings["monitor"] = realtime_settings;
 
+  const auto clock = [](const std::optional<ClockOffset>& o) {
+    return o ? ClockToPlant{true, o->same_clock, o->offset_ns, o->uncertainty_ns, o->exchanges} : ClockToPlant{};
+  };
+  d.observer_clock = clock(s.clocks.observer);
+  d.controller_clock = clock(s.clocks.controller);
   const LatencyLog& l = s.latency;
   d.latency = {l.loop.summary(),
                l.plant_to_observer.summary(),

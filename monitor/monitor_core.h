@@ -68,8 +68,17 @@ struct LatencyLog {
       controller_to_plant, loop;
 };
 
+/// The observer's and the controller's clocks against the plant's (peer − plant), which the
+/// hops' stamps need: exact on one host, else estimated (clock_offset.h); nullopt while unknown
+/// (then the hops that need it are counted as unknown).
+struct HopClocks {
+  std::optional<ClockOffset> observer;
+  std::optional<ClockOffset> controller;
+};
+
 struct MonitorState {
   using Clock = std::chrono::steady_clock;
+  HopClocks clocks;
   SampleLogSequencer sequencer;
   SafeStateLog safe_states;  ///< every received record's stage and applied torque
   LatencyLog latency;
@@ -123,6 +132,8 @@ class MonitorCore {
   /// If a live line is due at `now`: writes it to `out` (t, tracking RMS since the last line, loop
   /// latency, plant misses, lost samples, watchdog) and returns true.
   bool live_line(Clock::time_point now, std::ostream& out) noexcept;
+  /// Takes the peers' clocks as they stand (between batches; about once a second is enough).
+  void update_clocks(const PeerDirectory& peers);
   /// Whether the run is over at `now` (stop signal, every sample, the plant ended and drained, or
   /// its drain timed out, or the plant lost: its statuses away longer than
   /// plant_status_silence_limit, the observer's and the controller's rule, counted while the

@@ -32,6 +32,9 @@ bool log_pending(const MonitorRun& run, std::vector<SourcedBatch>& batches, bool
   return true;
 }
 
+// The offsets change with each status exchange (about once a second).
+constexpr std::chrono::milliseconds clock_update_period{500};
+
 }  // namespace
 
 int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
@@ -39,6 +42,8 @@ int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
   std::vector<SourcedBatch> batches;
   bool foreign_reported = false;
   core.start(std::chrono::steady_clock::now());
+  core.update_clocks(run.peers);
+  auto next_clock_update = std::chrono::steady_clock::now() + clock_update_period;
   for (;;) {
     if (!log_pending(run, batches, foreign_reported, err)) {
       run.logging_stopped.store(true, std::memory_order_relaxed);
@@ -52,6 +57,10 @@ int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
     }
     if (run.hooks != nullptr) run.hooks->poll(run.peers);
     const auto now = std::chrono::steady_clock::now();
+    if (now >= next_clock_update) {
+      core.update_clocks(run.peers);
+      next_clock_update = now + clock_update_period;
+    }
     core.live_line(now, out);
     if (core.end_of_run(now, run.peers, rt::stop_requested()) != RunEnd::running) break;
     (void)rt::wait_for_stop(std::chrono::milliseconds(2));  // a poll period: stop is read above

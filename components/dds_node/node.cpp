@@ -12,6 +12,7 @@
 
 #include "dds_transport/participant.h"
 #include "process_support/exit_codes.h"
+#include "realtime/boot_id.h"
 #include "realtime/clock.h"
 #include "realtime/stop_signal.h"
 #include "scenario/scenario_loader.h"
@@ -75,6 +76,7 @@ NodePresence::NodePresence(dds::DdsParticipant& participant, std::string name, c
       reader_(participant, dds::profile::status_reader,
               [this](const exo_msgs::ProcessStatus& s, const SampleSource& source) { peers_.update(s, source); }) {
   if (name_.size() >= 32) throw std::invalid_argument("process name '" + name_ + "' is longer than 31 characters");
+  peers_.identify_as(name_, rt::boot_id());
   publish();
   heartbeat_ = std::thread([this] { heartbeat_loop(); });
 }
@@ -131,6 +133,8 @@ void NodePresence::publish() {
   s.estop_latency_max_ns(counters_.estop_latency_max_ns.load());
   s.safe_stage(counters_.safe_stage.load());
   s.estop_engaged(counters_.estop_engaged.load());
+  s.echoes(peers_.echoes());
+  s.boot_id(rt::boot_id());
   s.timestamp_ns(rt::now_ns());
   s.pid(static_cast<std::int32_t>(getpid()));
   s.state(static_cast<exo_msgs::ProcessState>(state_.load()));

@@ -86,6 +86,9 @@ class NodePresence final : public PeerDirectory {
     return peers_.last_heard_ns(std::string(name));
   }
   [[nodiscard]] std::uint64_t spoofed_statuses() const override { return peers_.spoofed(); }
+  [[nodiscard]] std::optional<ClockOffset> clock_offset(std::string_view name) const override {
+    return peers_.clock_offset(std::string(name));
+  }
   /// Statuses the transport refused to send (also counted in every status's failed_writes).
   [[nodiscard]] std::uint64_t failed_status_writes() const noexcept { return failed_status_writes_.load(); }
   /// Waits until every named peer reported RUNNING (or later); false on timeout or stop signal.

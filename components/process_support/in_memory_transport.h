@@ -7,6 +7,7 @@
 #include <array>
 #include <cstring>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,12 @@ class InMemoryPeers final : public PeerDirectory {
     return statuses_.last_heard_ns(std::string(name));
   }
   [[nodiscard]] std::uint64_t spoofed_statuses() const override { return statuses_.spoofed(); }
+  /// The offset set_clock_offset() gave `name`, else what the statuses' echoes give.
+  [[nodiscard]] std::optional<ClockOffset> clock_offset(std::string_view name) const override {
+    if (const auto it = offsets_.find(std::string(name)); it != offsets_.end()) return it->second;
+    return statuses_.clock_offset(std::string(name));
+  }
+  void set_clock_offset(const std::string& name, const ClockOffset& offset) { offsets_[name] = offset; }
 
   /// Sets the status of peer `name` (its process_name is filled in), from no particular sender.
   void set(const std::string& name, exo_msgs::ProcessStatus status, const SampleSource& source = {}) {
@@ -66,6 +73,7 @@ class InMemoryPeers final : public PeerDirectory {
 
  private:
   PeerStatuses statuses_;
+  std::map<std::string, ClockOffset> offsets_;
 };
 
 }  // namespace exo

@@ -9,6 +9,7 @@
 namespace exo {
 
 namespace {
+// steady_clock is CLOCK_MONOTONIC (libstdc++), the clock of every status timestamp.
 std::int64_t steady_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
@@ -28,7 +29,49 @@ void PeerStatuses::update(const exo_msgs::ProcessStatus& status, const SampleSou
     saturating_add(spoofed_);
     return;
   }
-  latest_[name] = Entry{status, source, steady_ns()};
+  const std::int64_t heard_ns = steady_ns();
+  latest_[name] = Entry{status, source, heard_ns};
+  if (!own_role_) return;
+  // This process's status as the peer received it, answered by the peer's status just now.
+  const exo_msgs::StatusEcho& echo = status.echoes()[*own_role_];
+  if (echo.peer_timestamp_ns() != 0) {
+    clocks_[name].add({echo.peer_timestamp_ns(), echo.received_ns(), status.timestamp_ns(), heard_ns});
+  }
+}
+
+void PeerStatuses::identify_as(std::string_view own_role, const BootId& own_boot_id) {
+  std::lock_guard lock(mutex_);
+  own_boot_id_ = own_boot_id;
+  own_role_.reset();
+  for (std::size_t i = 0; i < echo_roles.size(); ++i) {
+    if (echo_roles[i] == own_role) own_role_ = i;
+  }
+}
+
+std::optional<ClockOffset> PeerStatuses::clock_offset(const std::string& name) const {
+  std::lock_guard lock(mutex_);
+  const auto it = latest_.find(name);
+  if (it == latest_.end()) return std::nullopt;
+  const auto& peer_boot = it->second.status.boot_id();
+  const bool known_boot = own_boot_id_ != BootId{};
+  if (known_boot && std::equal(peer_boot.begin(), peer_boot.end(), own_boot_id_.begin())) {
+    return ClockOffset{0, 0, 0, true};
+  }
+  const auto clock = clocks_.find(name);
+  if (clock == clocks_.end()) return std::nullopt;
+  return clock->second.estimate();
+}
+
+std::array<exo_msgs::StatusEcho, 4> PeerStatuses::echoes() const {
+  std::lock_guard lock(mutex_);
+  std::array<exo_msgs::StatusEcho, 4> out{};
+  for (std::size_t i = 0; i < echo_roles.size(); ++i) {
+    const auto it = latest_.find(std::string(echo_roles[i]));
+    if (it == latest_.end()) continue;
+    out[i].peer_timestamp_ns(it->second.status.timestamp_ns());
+    out[i].received_ns(it->second.heard_ns);
+  }
+  return out;
 }
 
 void PeerStatuses::trust(const std::string& name, const SampleSource& endpoint) {

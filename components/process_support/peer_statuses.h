@@ -4,6 +4,7 @@
 /// status reader, InMemoryPeers from a test.
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "exo_msgs/exo.h"
+#include "process_support/clock_offset.h"
 #include "process_support/transport.h"
 
 namespace exo {
@@ -41,6 +43,13 @@ inline constexpr std::chrono::seconds plant_status_silence_limit{3};
 /// participant is ignored and counted as spoofed (docs/design.md, "Peers").
 class PeerStatuses {
  public:
+  using BootId = std::array<std::uint8_t, 16>;
+  /// The roles whose statuses every status echoes, in the order of ProcessStatus.echoes.
+  static constexpr std::array<std::string_view, 4> echo_roles{"plant", "observer", "controller", "monitor"};
+
+  /// Who this process is: its role (for the echoes of its own statuses that come back) and its
+  /// host's boot id (a peer with the same one shares its clock). Before it, no clock is estimated.
+  void identify_as(std::string_view own_role, const BootId& own_boot_id);
   void update(const exo_msgs::ProcessStatus& status, const SampleSource& source = {});
   /// Statuses named `name` count only from the participant of `endpoint` (any of its endpoints'
   /// GUIDs); a stored one from elsewhere is forgotten.
@@ -50,6 +59,11 @@ class PeerStatuses {
   [[nodiscard]] std::optional<exo_msgs::ProcessStatus> latest(const std::string& name) const;
   /// steady_clock time (ns) `name`'s newest accepted status arrived; nullopt if none did.
   [[nodiscard]] std::optional<std::int64_t> last_heard_ns(const std::string& name) const;
+  /// `name`'s clock against this process's (clock_offset.h): exactly zero on one host, else the
+  /// two-way estimate from the echoes; nullopt before `name` echoed one of this process's statuses.
+  [[nodiscard]] std::optional<ClockOffset> clock_offset(const std::string& name) const;
+  /// What this process's next status echoes: the newest status of each echo role, and when it came.
+  [[nodiscard]] std::array<exo_msgs::StatusEcho, 4> echoes() const;
   /// Statuses ignored because they named a pinned process from another participant.
   [[nodiscard]] std::uint64_t spoofed() const noexcept { return spoofed_.load(std::memory_order_relaxed); }
 
@@ -76,6 +90,9 @@ class PeerStatuses {
   std::map<std::string, Entry> latest_;
   std::map<std::string, SampleSource> trusted_;
   std::map<std::string, std::vector<Sender>> senders_;
+  std::map<std::string, ClockOffsetEstimator> clocks_;
+  std::optional<std::size_t> own_role_;  ///< index into echo_roles
+  BootId own_boot_id_{};
   std::atomic<std::uint64_t> spoofed_{0};
 };
 

@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "exo_msgs/exo.h"
+#include "process_support/clock_offset.h"
 
 namespace exo {
 
@@ -71,6 +72,8 @@ class PeerDirectory {
   [[nodiscard]] virtual std::optional<std::int64_t> last_heard_ns(std::string_view name) const = 0;
   /// Statuses ignored because they named a pinned peer from another participant.
   [[nodiscard]] virtual std::uint64_t spoofed_statuses() const = 0;
+  /// `name`'s clock against this process's (peer − this; clock_offset.h), nullopt if not known yet.
+  [[nodiscard]] virtual std::optional<ClockOffset> clock_offset(std::string_view name) const = 0;
 
   [[nodiscard]] std::optional<exo_msgs::ProcessState> state(std::string_view name) const {
     if (const auto s = latest(name)) return s->state();

@@ -147,8 +147,15 @@ void add_distributed(nlohmann::json& summary, const DistributedFigures& d, const
                         {"observer_to_controller", to_json(l.observer_to_controller)},
                         {"controller_compute", to_json(l.controller_compute)},
                         {"controller_to_plant", to_json(l.controller_to_plant)},
-                        {"note", "hops use each process's CLOCK_MONOTONIC (valid on one host); the loop round trip "
-                                 "uses the plant's clock only"}};
+                        {"note", "each hop is the difference of two processes' CLOCK_MONOTONIC stamps, corrected by "
+                                 "the offset in clocks (exact on one host, else within its uncertainty); the loop "
+                                 "round trip uses the plant's clock only"}};
+  const auto clock = [](const ClockToPlant& c) -> nlohmann::json {
+    if (!c.known) return {{"known", false}};
+    return {{"known", true}, {"same_clock_as_plant", c.same_clock}, {"offset_to_plant_ns", c.offset_ns},
+            {"uncertainty_ns", c.uncertainty_ns}, {"exchanges", c.exchanges}};
+  };
+  summary["clocks"] = {{"observer", clock(d.observer_clock)}, {"controller", clock(d.controller_clock)}};
 }
 
 }  // namespace

@@ -144,8 +144,20 @@ struct LatencyFigures {
       controller_to_plant;
 };
 
+/// A process's clock against the plant's, as the monitor worked it out (docs/dds.md, "Clocks
+/// across hosts"): the hops to and from it are corrected by offset_ns, within ± uncertainty_ns.
+struct ClockToPlant {
+  bool known = false;       ///< false: no estimate yet, its hops were counted as unknown
+  bool same_clock = false;  ///< the same boot as the plant: exact
+  std::int64_t offset_ns = 0;
+  std::int64_t uncertainty_ns = 0;
+  std::uint64_t exchanges = 0;
+};
+
 struct DistributedFigures {
   int domain_id = 0;
+  ClockToPlant observer_clock;
+  ClockToPlant controller_clock;
   std::uint64_t expected_samples = 0;
   SampleLogFigures sample_log;
   PlantFigures plant;

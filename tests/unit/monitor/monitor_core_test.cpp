@@ -137,8 +137,19 @@ TEST_F(MonitorCoreTest, AFullDiskIsReportedWithTheSystemsReasonAndTheSummaryStil
   }
 }
 
+/// A status from host `boot` (ProcessStatus.boot_id: one byte is enough to tell them apart).
+exo_msgs::ProcessStatus on_host(std::uint8_t boot) {
+  exo_msgs::ProcessStatus s = status(exo_msgs::PROCESS_RUNNING, 0);
+  std::array<std::uint8_t, 16> id{};
+  id[0] = boot;
+  s.boot_id(id);
+  return s;
+}
+
 TEST_F(MonitorCoreTest, LogsEveryRecordInSeqOrderAndEndsWithAllSamples) {
   MonitorCore core(scenario_, settings_, folder_, counters_);
+  for (const char* name : {"plant", "observer", "controller"}) peers_.set(name, on_host(1));  // one host, one clock
+  core.update_clocks(peers_);
   core.start(t0_);
   for (std::uint64_t b = 0; b < 4; ++b) {
     EXPECT_EQ(core.on_batch(batch(b, 50 * b, 50)), MonitorStatus::ok);
@@ -160,8 +171,51 @@ TEST_F(MonitorCoreTest, LogsEveryRecordInSeqOrderAndEndsWithAllSamples) {
   EXPECT_DOUBLE_EQ(j["latency"]["observer_compute"]["max_us"].get<double>(), 20.0);
   EXPECT_DOUBLE_EQ(j["latency"]["controller_to_plant"]["mean_us"].get<double>(), 10.0);
   EXPECT_EQ(j["realtime_settings"]["monitor"], "monitor settings");
+  EXPECT_EQ(j["clocks"]["observer"]["same_clock_as_plant"], true);
   for (const char* f : {"summary.json", "chattering_spectrum.csv", "chattering_hf.csv", "scenario.yaml"})
     EXPECT_TRUE(std::filesystem::exists(folder_ / f)) << f;
+}
+
+TEST_F(MonitorCoreTest, HopsAcrossHostsAreCorrectedByEachClocksOffsetAndUnknownWithoutOne) {
+  // The observer and the controller on host 2, whose clock runs 5 s ahead of the plant's (host 1):
+  // their stamps in the records are 5 s later than record() gives.
+  constexpr std::int64_t ahead_ns = 5'000'000'000;
+  const auto shifted = [&](std::uint64_t index, std::uint64_t first) {
+    exo_msgs::SampleLogBatch b = batch(index, first, 50);
+    for (auto& r : b.samples()) {
+      auto& e = r.command().estimate();
+      e.observer_receive_ns(e.observer_receive_ns() + ahead_ns);
+      e.observer_publish_ns(e.observer_publish_ns() + ahead_ns);
+      r.command().controller_receive_ns(r.command().controller_receive_ns() + ahead_ns);
+      r.command().controller_publish_ns(r.command().controller_publish_ns() + ahead_ns);
+    }
+    return b;
+  };
+  MonitorCore core(scenario_, settings_, folder_, counters_);
+  peers_.set("plant", on_host(1));
+  peers_.set("observer", on_host(2));
+  peers_.set("controller", on_host(2));
+  core.update_clocks(peers_);  // no exchange yet: unknown
+  core.start(t0_);
+  ASSERT_EQ(core.on_batch(shifted(0, 0)), MonitorStatus::ok);
+  // As the monitor (host 3) estimated them: the plant 1 s behind it, host 2 4 s ahead of it.
+  peers_.set_clock_offset("plant", ClockOffset{-1'000'000'000, 20'000, 3, false});
+  peers_.set_clock_offset("observer", ClockOffset{4'000'000'000, 30'000, 3, false});
+  peers_.set_clock_offset("controller", ClockOffset{4'000'000'000, 30'000, 3, false});
+  core.update_clocks(peers_);
+  for (std::uint64_t b = 1; b < 4; ++b) ASSERT_EQ(core.on_batch(shifted(b, 50 * b)), MonitorStatus::ok);
+  const nlohmann::json j = core.finish(peers_, 7, "").summary;
+  // The first batch's cross-host hops are unknown; the other 150 corrected to record()'s.
+  EXPECT_EQ(j["latency"]["plant_to_observer"]["samples"], 150u);
+  EXPECT_DOUBLE_EQ(j["latency"]["plant_to_observer"]["p50_us"].get<double>(), 10.0);
+  EXPECT_DOUBLE_EQ(j["latency"]["observer_to_controller"]["p50_us"].get<double>(), 10.0);
+  EXPECT_DOUBLE_EQ(j["latency"]["controller_to_plant"]["p50_us"].get<double>(), 10.0);
+  EXPECT_EQ(j["latency"]["observer_compute"]["samples"], 200u);  // one clock: always known
+  EXPECT_EQ(j["latency"]["loop_round_trip"]["samples"], 200u);
+  const auto& clock = j["clocks"]["observer"];
+  EXPECT_EQ(clock["same_clock_as_plant"], false);
+  EXPECT_EQ(clock["offset_to_plant_ns"], ahead_ns);
+  EXPECT_EQ(clock["uncertainty_ns"], 50'000);  // the two estimates' uncertainties added
 }
 
 TEST_F(MonitorCoreTest, SummaryCarriesTheSequencersGapsAndHolds) {
