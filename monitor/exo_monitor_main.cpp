@@ -58,7 +58,12 @@ int main(int argc, char** argv) {
         std::chrono::duration<double>(drain_s >= 0.0 ? drain_s : lockstep ? 10.0 : 2.0));
     const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
     const exo::rt::RealtimeReport rt_report = exo::rt::apply_realtime_options(exo::realtime_options(options), std::cerr);
-    const std::filesystem::path folder = exo::make_run_folder(output, scenario.name, settings.mode);
+    // Another device's monitor may start the same scenario in the same second: its default folder
+    // is named after its device too.
+    const std::filesystem::path folder = exo::make_run_folder(
+        output, scenario.name,
+        scenario.distributed.device == exo::dds::default_device ? settings.mode
+                                                                : scenario.distributed.device + "-" + settings.mode);
     exo::NodeCounters counters;
     exo::MonitorCore core(scenario, settings, folder, counters);
 

@@ -30,18 +30,27 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
       ->check(CLI::PositiveNumber);
   rt::add_realtime_options(app, o.realtime);
   app.add_flag("--no-monitor", o.no_monitor, "run without exo-monitor: do not wait for it (give it to every process)");
+  app.add_option("--device", o.device,
+                 "device name (1..32 of A-Z a-z 0-9 - _), overriding the scenario's distributed.device: "
+                 "only processes of one device match each other");
 }
 
-Scenario load_node_scenario(const NodeOptions& o) {
+Scenario load_node_scenario(NodeOptions& o) {
+  if (o.device) {
+    if (const auto problem = device_name_problem(*o.device)) throw std::invalid_argument("--device: " + *problem);
+  }
   Scenario s = load_scenario(o.scenario_path);
   if (o.mode == "lockstep") s.distributed.mode = RunMode::lockstep;
   if (o.mode == "realtime") s.distributed.mode = RunMode::realtime;
+  if (o.device) s.distributed.device = *o.device;
+  o.device = s.distributed.device;
   return s;
 }
 
 dds::ParticipantOptions participant_options(const std::string& name, const NodeOptions& o) {
   dds::ParticipantOptions p = dds::ParticipantOptions::named(name, o.domain_id);
   p.qos_file = o.qos_file;
+  if (o.device) p.device = *o.device;
   return p;
 }
 
@@ -70,6 +79,8 @@ std::int64_t steady_ns() {
 
 NodePresence::NodePresence(dds::DdsParticipant& participant, std::string name, const NodeCounters& counters)
     : name_(std::move(name)),
+      device_(participant.device()),
+      domain_id_(participant.domain_id()),
       counters_(counters),
       writer_(participant, dds::profile::status_writer),
       reader_(participant, dds::profile::status_reader,
@@ -189,12 +200,14 @@ std::optional<std::string> second_system_on_domain(const NodePresence& presence,
          !rt::wait_for_stop(std::chrono::milliseconds(5))) {
   }
   if (const auto other = presence.peers().other_sender(name, static_cast<std::int32_t>(getpid()))) {
-    return "another " + program + " (pid " + std::to_string(other->pid) + ", status writer " +
-           to_string(other->source) + ") is on this domain: a second system? Refusing to start";
+    return "another " + program + " of device '" + presence.device() + "' (pid " + std::to_string(other->pid) +
+           ", status writer " + to_string(other->source) + ") is on domain " + std::to_string(presence.domain_id()) +
+           ": a second system? Refusing to start";
   }
   if (const auto peer = presence.peers().latest(pinned_peer);
       peer && (peer->samples_processed() > 0 || peer->run_start_ns() != 0)) {
-    return "the matched " + pinned_peer + " (pid " + std::to_string(peer->pid()) + ") is already in a run (" +
+    return "the matched " + pinned_peer + " of device '" + presence.device() + "' (pid " +
+           std::to_string(peer->pid()) + ") is already in a run (" +
            std::to_string(peer->samples_processed()) +
            " samples processed) with its own peers: a second system? Refusing to start";
   }

@@ -39,16 +39,20 @@ struct NodeOptions {
   double peer_timeout_s = 30.0;  ///< how long to wait for peers at start
   rt::RealtimeOptions realtime;  ///< rt::add_realtime_options()
   bool no_monitor = false;  ///< run without exo-monitor (no waiting for it, nothing logged)
+  /// --device, else the scenario's distributed.device; load_node_scenario() sets it to the device
+  /// in effect, whose partition every endpoint of the process is in (participant_options).
+  std::optional<std::string> device;
 };
 
 /// Adds the shared options to a CLI11 app (the real-time ones through rt::add_realtime_options).
 void add_node_options(CLI::App& app, NodeOptions& options);
-/// Loads the scenario and applies --mode. Throws ScenarioError / std::invalid_argument naming what is wrong.
-Scenario load_node_scenario(const NodeOptions& options);
+/// Loads the scenario, applies --mode and --device, and records the device in effect in
+/// options.device. Throws ScenarioError / std::invalid_argument naming what is wrong.
+Scenario load_node_scenario(NodeOptions& options);
 [[nodiscard]] inline const rt::RealtimeOptions& realtime_options(const NodeOptions& options) noexcept {
   return options.realtime;
 }
-/// The participant settings of process `name` from its command line (domain, QoS file).
+/// The participant settings of process `name` from its command line (domain, QoS file, device).
 dds::ParticipantOptions participant_options(const std::string& name, const NodeOptions& options);
 /// The QoS profile names of the control path and of the plant's sample log for a run mode.
 struct NodeProfiles {
@@ -74,6 +78,9 @@ class NodePresence final : public PeerDirectory {
   /// The real-time settings in effect (exo::rt::describe()), reported in every status.
   void set_realtime_settings(const std::string& description);
   [[nodiscard]] const PeerStatuses& peers() const noexcept { return peers_; }
+  /// The device and domain of its participant, for the lines that name them.
+  [[nodiscard]] const std::string& device() const noexcept { return device_; }
+  [[nodiscard]] int domain_id() const noexcept { return domain_id_; }
   /// Status writers matched now (this process's own among them).
   [[nodiscard]] int status_writers_matched() const noexcept { return reader_.matched_count(); }
   /// Statuses named `name` count only from the participant of `endpoint` (PeerStatuses::trust).
@@ -96,6 +103,8 @@ class NodePresence final : public PeerDirectory {
   void heartbeat_loop();
 
   std::string name_;
+  std::string device_;
+  int domain_id_;
   const NodeCounters& counters_;
   PeerStatuses peers_;
   dds::Writer<exo_msgs::ProcessStatus> writer_;

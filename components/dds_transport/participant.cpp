@@ -15,7 +15,9 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
@@ -92,7 +94,14 @@ std::optional<std::string> unused_default_profiles_warning(const char* env_value
 const char* build_identity() noexcept { return EXO_BUILD_IDENTITY; }
 
 DdsParticipant::DdsParticipant(const ParticipantOptions& options)
-    : domain_id_(resolve_domain_id(options.domain_id)), qos_file_(resolve_qos_file(options.qos_file)) {
+    : domain_id_(resolve_domain_id(options.domain_id)),
+      qos_file_(resolve_qos_file(options.qos_file)),
+      device_(options.device) {
+  // Fast DDS matches partition names as fnmatch patterns: a wildcard would join other devices'
+  // partitions. The processes check the full rule (scenario.h, device_name_problem) first.
+  if (device_.empty() || device_.find_first_of("*?[]\\") != std::string::npos) {
+    throw std::invalid_argument("device: must be a name without wildcards, got '" + device_ + "'");
+  }
   if (!std::filesystem::is_regular_file(qos_file_)) {
     throw DdsSetupError("qos_file: no such file '" + qos_file_ + "'");
   }
@@ -115,14 +124,21 @@ DdsParticipant::DdsParticipant(const ParticipantOptions& options)
   if (!options.name.empty()) {
     qos.name(options.name);
   }
+  // Propagated in discovery, so a tool on the domain can tell the devices' participants apart.
+  qos.properties().properties().emplace_back(device_property, device_, true);
   const std::string identity = build_identity();
   qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(identity.begin(), identity.end()));
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id_), qos, options.listener);
   if (participant_ == nullptr) {
     throw DdsSetupError("domain_id: could not create a participant on domain " + std::to_string(domain_id_));
   }
-  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  const std::string partition = device_partition(device_);
+  fdds::PublisherQos publisher_qos = participant_->get_default_publisher_qos();
+  publisher_qos.partition().push_back(partition.c_str());
+  fdds::SubscriberQos subscriber_qos = participant_->get_default_subscriber_qos();
+  subscriber_qos.partition().push_back(partition.c_str());
+  publisher_ = participant_->create_publisher(publisher_qos);
+  subscriber_ = participant_->create_subscriber(subscriber_qos);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);

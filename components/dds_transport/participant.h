@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "dds_transport/topics.h"
+
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
 class DomainParticipantListener;
@@ -34,6 +36,9 @@ struct ParticipantOptions {
   std::string qos_file;          ///< "" -> $EXO_QOS_FILE -> <prefix>/share/exo (installed) -> idl/qos_profiles.xml
   std::optional<int> domain_id;  ///< unset -> $EXO_DOMAIN_ID -> 0
   std::string name;              ///< participant name seen by discovery tools, e.g. "plant"
+  /// Whose endpoints these are: its publisher and subscriber are in the partition
+  /// device_partition(device) (topics.h) and match only that device's.
+  std::string device = default_device;
   /// Told of every participant discovered on the domain (exo-doctor's scan); not owned.
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
 
@@ -88,6 +93,7 @@ class DdsParticipant {
 
   [[nodiscard]] int domain_id() const noexcept { return domain_id_; }
   [[nodiscard]] const std::string& qos_file() const noexcept { return qos_file_; }
+  [[nodiscard]] const std::string& device() const noexcept { return device_; }
 
   // For Writer/Reader (endpoint.h) and the participant scan; not needed by process code.
   [[nodiscard]] eprosima::fastdds::dds::DomainParticipant* native() const noexcept { return participant_; }
@@ -102,6 +108,7 @@ class DdsParticipant {
  private:
   int domain_id_;
   std::string qos_file_;
+  std::string device_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

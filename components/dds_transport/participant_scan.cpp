@@ -8,6 +8,8 @@
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/rtps/common/Locator.h>
 
+#include "dds_transport/topics.h"
+
 namespace exo::dds {
 
 namespace {
@@ -48,6 +50,9 @@ class ScanListener final : public fdds::DomainParticipantListener {
         for (const auto& a : found.ipv4_unicast) known = known || a == address;
         if (!known) found.ipv4_unicast.push_back(address);
       }
+    }
+    for (const auto& property : data.m_properties) {
+      if (property.first() == device_property) found.device = property.second();
     }
     const auto& bytes = data.m_userData.data_vec();
     found.build_identity.assign(bytes.begin(), bytes.end());

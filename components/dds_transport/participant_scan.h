@@ -20,6 +20,7 @@ struct DiscoveredParticipant {
   std::vector<std::string> ipv4_unicast;  ///< its unicast UDPv4 locators' addresses
   bool shared_memory = false;             ///< it offers a shared-memory locator
   std::string build_identity;             ///< its USER_DATA (build_identity() for an exo process)
+  std::string device;                     ///< its device_property (topics.h); "" if it announces none
 };
 
 struct ParticipantScan {

@@ -3,6 +3,7 @@
 /// any process, test or script may include it.
 
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 namespace exo::dds {
@@ -27,6 +28,18 @@ static_assert(std::string_view{topic::torque_command}.starts_with(topic_prefix))
 static_assert(std::string_view{topic::sample_log}.starts_with(topic_prefix));
 static_assert(std::string_view{topic::process_status}.starts_with(topic_prefix));
 static_assert(std::string_view{topic::estop}.starts_with(topic_prefix));
+
+/// Every publisher and subscriber of a participant is in the one partition of its device,
+/// "exo.<device>", so devices sharing a domain never match (docs/dds.md, "Devices"); topic names
+/// and types stay the same for every device.
+inline constexpr std::string_view device_partition_prefix = "exo.";
+/// The device of a participant made without one (tools and tests): a scenario's default too.
+inline constexpr char default_device[] = "exo";
+[[nodiscard]] inline std::string device_partition(std::string_view device) {
+  return std::string{device_partition_prefix} + std::string{device};
+}
+/// The participant property that announces the device to discovery tools (exo-doctor).
+inline constexpr char device_property[] = "exo.device";
 
 /// Profile names in idl/qos_profiles.xml (docs/dds.md explains each).
 namespace profile {

@@ -55,6 +55,7 @@ class JsonWriteArchive {
 void add_distributed(nlohmann::json& summary, const DistributedFigures& d, const Scenario& scenario) {
   const double ts = scenario.sample_period_s();
   summary["domain_id"] = d.domain_id;
+  summary["device"] = scenario.distributed.device;
   summary["expected_samples"] = d.expected_samples;
 
   const SampleLogFigures& log = d.sample_log;

@@ -9,6 +9,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "scenario/scenario.h"
 #include "scenario/yaml_text.h"
 #include "serialize/field.h"
 
@@ -43,6 +44,9 @@ class FieldCheckArchive {
       if (f.check == Check::non_empty && value.empty()) at.fail("must not be empty");
       if (f.check == Check::file_name && !yaml_text::is_plain_name(value)) {
         at.fail("must be non-empty letters, digits, '-', '_' or '.', got '" + value + "'");
+      }
+      if (f.check == Check::device_name) {
+        if (const auto problem = device_name_problem(value)) at.fail(*problem);
       }
     } else if constexpr (std::is_enum_v<T>) {
       bool known = false;

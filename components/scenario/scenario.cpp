@@ -1,5 +1,7 @@
 #include "scenario/scenario.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 
 namespace exo {
@@ -8,6 +10,15 @@ namespace {
 // The "settled" default window starts after the observers' transient (docs/model.md §Scenarios: metrics from 2 s).
 constexpr double kSettledStart_s = 2.0;
 }  // namespace
+
+std::optional<std::string> device_name_problem(std::string_view name) {
+  const bool allowed = std::all_of(name.begin(), name.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) != 0 || ch == '-' || ch == '_';
+  });
+  if (!name.empty() && name.size() <= kMaxDeviceNameLength && allowed) return std::nullopt;
+  return "must be 1.." + std::to_string(kMaxDeviceNameLength) + " letters, digits, '-' or '_', got '" +
+         std::string(name) + "'" + (name.size() > kMaxDeviceNameLength ? " (" + std::to_string(name.size()) + " characters)" : "");
+}
 
 std::uint64_t Scenario::sample_count() const noexcept {
   // validate_scenario() guarantees duration·Fs is a positive integer to within 1e-9.

@@ -5,7 +5,10 @@
 /// writer, the range checks and the tests' field table all follow those declarations.
 
 #include <array>
+#include <cstddef>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "ekf/extended_kalman_filter.h"
@@ -53,6 +56,12 @@ struct MetricsConfig {
   }
 };
 
+/// The longest device name (distributed.device, --device): it is part of a DDS partition name.
+inline constexpr std::size_t kMaxDeviceNameLength = 32;
+/// Why `name` is no device name ("must be 1..32 letters, digits, '-' or '_', got 'a b'"); nullopt
+/// if it is one. The caller prefixes the key or option it came from.
+[[nodiscard]] std::optional<std::string> device_name_problem(std::string_view name);
+
 /// Settings of the distributed run; ignored by exo-sim.
 struct DistributedConfig {
   /// The largest DDS domain id whose RTPS default ports (7400 + 250·id + offsets) stay below 65536.
@@ -60,11 +69,15 @@ struct DistributedConfig {
 
   RunMode mode = RunMode::realtime;
   int domain_id = 0;
+  /// Which exoskeleton: every DDS endpoint of the run is in its partition, so devices sharing one
+  /// domain never match each other (docs/dds.md, "Devices").
+  std::string device = "exo";
 
   template <class Archive>
   void Serialize(Archive* a) {
     a->Visit(field("mode", mode));
     a->Visit(field("domain_id", domain_id, 0, kMaxDomainId));
+    a->Visit(field("device", device, Check::device_name));
   }
 };
 

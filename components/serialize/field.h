@@ -35,6 +35,7 @@ enum class Check : std::uint8_t {
   positive_or_none,  ///< > 0 or +inf; all elements +inf is written and read as `none`
   non_empty,         ///< a string with at least one character
   file_name,         ///< a non-empty string of letters, digits, '-', '_' and '.'
+  device_name,       ///< 1..32 letters, digits, '-' and '_' (scenario.h, device_name_problem)
   in_range,          ///< an integer in [min, max]
   at_least_one,      ///< a flag list with at least one flag set
 };

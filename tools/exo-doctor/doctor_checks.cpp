@@ -36,7 +36,8 @@ std::string join(const std::vector<std::string>& parts, std::string_view separat
 }
 
 std::string describe(const dds::DiscoveredParticipant& p) {
-  return fmt::format("'{}' (host id {:04x}, pid {}{}{})", p.name.empty() ? "?" : p.name, p.host_id, p.pid16,
+  return fmt::format("'{}'{} (host id {:04x}, pid {}{}{})", p.name.empty() ? "?" : p.name,
+                     p.device.empty() ? "" : " of device '" + p.device + "'", p.host_id, p.pid16,
                      p.ipv4_unicast.empty() ? "" : ", " + join(p.ipv4_unicast, " "),
                      p.build_identity.empty() ? "" : ", " + p.build_identity);
 }
@@ -222,20 +223,30 @@ Finding judge_firewall(int domain, const std::optional<std::string>& nft_ruleset
 }
 
 std::vector<Finding> judge_domain(int domain, const dds::ParticipantScan& scan, std::string_view own_identity,
-                                  const std::vector<std::string>& local_ipv4) {
+                                  const std::vector<std::string>& local_ipv4, std::string_view device) {
   std::vector<Finding> findings;
-  std::vector<std::string> exo_peers, others;
-  for (const auto& p : scan.others) (is_exo(p) ? exo_peers : others).push_back(describe(p));
+  std::vector<std::string> exo_peers, other_devices, others;
+  for (const auto& p : scan.others) {
+    // Another device's processes are in another partition: a run of `device` never meets them.
+    const bool other_device = !device.empty() && !p.device.empty() && p.device != device;
+    (!is_exo(p) ? others : other_device ? other_devices : exo_peers).push_back(describe(p));
+  }
   Finding who{"domain", Verdict::ok, "", ""};
   if (scan.others.empty()) {
     who.detail = fmt::format("domain {}: no other participant (this host's id {:04x})", domain, scan.own_host_id);
   } else if (exo_peers.empty()) {
-    who.detail = fmt::format("domain {}: no exo process; other participants: {}", domain, join(others, "; "));
+    who.detail = fmt::format("domain {}: no exo process{}{}", domain,
+                             device.empty() ? "" : fmt::format(" of device '{}'", device),
+                             other_devices.empty() ? "" : "; other devices' (no conflict): " + join(other_devices, "; "));
+    if (!others.empty()) who.detail += "; other participants: " + join(others, "; ");
   } else {
     who.verdict = Verdict::warn;
-    who.detail = fmt::format("domain {} is in use: {}{}", domain, join(exo_peers, "; "),
+    who.detail = fmt::format("domain {} is in use{}: {}{}{}", domain,
+                             device.empty() ? "" : fmt::format(" by device '{}'", device), join(exo_peers, "; "),
+                             other_devices.empty() ? "" : "; other devices' (no conflict): " + join(other_devices, "; "),
                              others.empty() ? "" : "; other participants: " + join(others, "; "));
-    who.fix = "a new run here would meet these processes: pick a free domain (--domain, --set domain_id=)";
+    who.fix = "a new run here would meet these processes: pick a free domain (--domain, --set domain_id=) or "
+              "another device name (--device, --set device=)";
   }
   findings.push_back(std::move(who));
 

@@ -72,12 +72,13 @@ struct DomainPorts {
 /// whose policy is drop blocks them unless a rule accepts them.
 Finding judge_firewall(int domain, const std::optional<std::string>& nft_ruleset);
 
-/// Who else is on the domain: another run (exo participants), a build whose identity differs
+/// Who else is on the domain: another run (exo participants; with `device` not empty, only those
+/// of that device or announcing none, the others listed as no conflict), a build whose identity differs
 /// (version or IDL: its samples would not agree with ours), and a participant with this host's
 /// Fast DDS host id whose addresses are not this host's (two hosts with one id try shared memory
 /// with each other, and their samples are lost).
 std::vector<Finding> judge_domain(int domain, const dds::ParticipantScan& scan, std::string_view own_identity,
-                                  const std::vector<std::string>& local_ipv4);
+                                  const std::vector<std::string>& local_ipv4, std::string_view device = {});
 
 /// One line per finding ("[ ok ] check: detail"), its fix indented below.
 [[nodiscard]] std::string format(const std::vector<Finding>& findings);

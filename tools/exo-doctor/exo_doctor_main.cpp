@@ -24,6 +24,7 @@
 #include "dds_transport/participant.h"
 #include "dds_transport/participant_scan.h"
 #include "doctor_checks.h"
+#include "scenario/scenario.h"
 #include "shm_cleanup/shm_cleanup.h"
 
 namespace {
@@ -95,13 +96,19 @@ int main(int argc, char** argv) {
   std::string qos_file;
   int listen_ms = 2000;
   bool no_scan = false;
+  std::string device;
   app.add_option("--domain", domain, "the DDS domain to check (default $EXO_DOMAIN_ID, else 0)")->check(CLI::Range(0, 232));
   app.add_option("--qos", qos_file, "QoS profiles file (default $EXO_QOS_FILE, the installed or the source copy)");
   app.add_option("--listen-ms", listen_ms, "how long to listen for participants on the domain")
       ->check(CLI::Range(100, 60000))
       ->capture_default_str();
   app.add_flag("--no-scan", no_scan, "do not join the domain (local checks only)");
+  app.add_option("--device", device, "the device of the run to check for: other devices' processes are no conflict");
   CLI11_PARSE(app, argc, argv);
+  if (const auto problem = device.empty() && app.count("--device") == 0 ? std::nullopt : exo::device_name_problem(device)) {
+    std::cerr << "exo-doctor: error: --device: " << *problem << "\n";
+    return 2;
+  }
 
   using namespace exo::doctor;
   std::vector<Finding> findings;
@@ -126,7 +133,7 @@ int main(int argc, char** argv) {
       exo::dds::ParticipantOptions options = exo::dds::ParticipantOptions::named("exo-doctor", d);
       options.qos_file = qos_file;
       const auto scan = exo::dds::scan_participants(options, std::chrono::milliseconds(listen_ms));
-      for (auto& f : judge_domain(d, scan, exo::dds::build_identity(), local_ipv4())) findings.push_back(std::move(f));
+      for (auto& f : judge_domain(d, scan, exo::dds::build_identity(), local_ipv4(), device)) findings.push_back(std::move(f));
     }
   } catch (const std::invalid_argument& e) {
     std::cerr << "exo-doctor: error: " << e.what() << "\n";

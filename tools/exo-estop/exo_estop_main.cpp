@@ -1,6 +1,7 @@
 // exo-estop: the operator's e-stop. Writes one EStopRequest (engage or reset) on exo/estop
 // (reliable, transient-local; components/estop_request, shared with exo-monitor) and waits until
 // the plant's status shows the latch in the requested state; exo-launch runs it for its e/r keys.
+// It joins the partition of --device only, so it reaches that device's plant and no other.
 // Exit 0 once the plant acknowledged, 3 if no plant did within --timeout-s, 2 for bad options, 7
 // if the request could not be written (process_support/exit_codes.h).
 #include <chrono>
@@ -20,6 +21,7 @@
 #include "estop_request/estop_request.h"
 #include "process_support/exit_codes.h"
 #include "safety/safe_state_supervisor.h"
+#include "scenario/scenario.h"
 
 namespace {
 
@@ -49,10 +51,13 @@ int main(int argc, char** argv) {
   int domain = 0;
   std::string reason;
   std::string qos_file;
+  std::string device = exo::dds::default_device;
   double timeout_s = 10.0;
   app.set_version_flag("--version", exo::dds::build_identity());  // compared by exo-launch's pre-flight
   app.add_option("action", action, "engage | reset")->required()->check(CLI::IsMember({"engage", "reset"}));
   app.add_option("--domain", domain, "DDS domain of the run")->required()->check(CLI::Range(0, 232));
+  app.add_option("--device", device, "the device whose plant to reach (its distributed.device or --device)")
+      ->capture_default_str();
   app.add_option("--reason", reason, "free text for the plant's log (at most 63 bytes are sent)");
   app.add_option("--qos-file", qos_file, "QoS profiles (default: $EXO_QOS_FILE, then the project's)");
   app.add_option("--timeout-s", timeout_s, "how long to wait for the plant's acknowledgement")
@@ -64,11 +69,16 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? exo::exit_codes::finished : exo::exit_codes::bad_input;
   }
+  if (const auto problem = exo::device_name_problem(device)) {
+    std::cerr << "exo-estop: error: --device: " << *problem << "\n";
+    return exo::exit_codes::bad_input;
+  }
   const bool engage = action == "engage";
 
   try {
     exo::dds::ParticipantOptions participant_options = exo::dds::ParticipantOptions::named("estop", domain);
     participant_options.qos_file = qos_file;
+    participant_options.device = device;
     exo::dds::DdsParticipant participant(participant_options);
     PlantStatus plant;
     exo::dds::Reader<exo_msgs::ProcessStatus> statuses(
@@ -78,8 +88,8 @@ int main(int argc, char** argv) {
     const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(timeout_s));
     const std::int64_t deadline_ns = exo::estop_clock_ns() + timeout.count();
     if (!sender.wait_for_plant(timeout)) {
-      std::cerr << "exo-estop: error: no plant subscribed to the e-stop on domain " << domain << " within "
-                << timeout_s << " s\n";
+      std::cerr << "exo-estop: error: no plant of device '" << device << "' subscribed to the e-stop on domain "
+                << domain << " within " << timeout_s << " s\n";
       return exo::exit_codes::peers_missing;
     }
     const std::optional<exo_msgs::EStopRequest> sent =
@@ -89,7 +99,7 @@ int main(int argc, char** argv) {
       return exo::exit_codes::io_error;
     }
     const exo_msgs::EStopRequest& request = *sent;
-    std::cout << fmt::format("exo-estop: {} sent on domain {}{}\n", action, domain,
+    std::cout << fmt::format("exo-estop: {} sent to device '{}' on domain {}{}\n", action, device, domain,
                              reason.empty() ? std::string() : " (" + reason + ")")
               << std::flush;
 

@@ -105,8 +105,10 @@ start() {
 
 # start_set TAG SCENARIO DOMAIN MODE DELAY_S ORDER...: the four processes in the given order
 # (plant observer controller monitor), DELAY_S apart; labels TAG-plant etc.; the monitor writes
-# $WORK/TAG-run. CONTROL_OPTS (e.g. --fifo-priority 80) go to the plant, the observer and the controller.
+# $WORK/TAG-run. CONTROL_OPTS (e.g. --fifo-priority 80) go to the plant, the observer and the controller;
+# SET_OPTS (e.g. --device left) to all four.
 CONTROL_OPTS=()
+SET_OPTS=()
 start_set() {
   local tag=$1 scenario=$2 domain=$3 mode=$4 delay=$5 first=1 role
   shift 5
@@ -114,9 +116,11 @@ start_set() {
     [ $first -eq 1 ] || sleep "$delay"
     first=0
     if [ "$role" = monitor ]; then
-      start "$tag-monitor" exo-monitor "$scenario" --domain "$domain" --mode "$mode" -o "$WORK/$tag-run"
+      start "$tag-monitor" exo-monitor "$scenario" --domain "$domain" --mode "$mode" -o "$WORK/$tag-run" \
+        ${SET_OPTS[@]+"${SET_OPTS[@]}"}
     else
-      start "$tag-$role" "exo-$role" "$scenario" --domain "$domain" --mode "$mode" ${CONTROL_OPTS[@]+"${CONTROL_OPTS[@]}"}
+      start "$tag-$role" "exo-$role" "$scenario" --domain "$domain" --mode "$mode" ${CONTROL_OPTS[@]+"${CONTROL_OPTS[@]}"} \
+        ${SET_OPTS[@]+"${SET_OPTS[@]}"}
     fi
   done
 }

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A second system on the same domain: system A (monitor, controller, observer, plant)
 # runs a 10 kHz lockstep scenario; once A's plant is running, a complete system B (monitor,
-# controller, observer, plant; the same scenario) starts on the SAME domain. A's series.csv, chattering files and summary
+# controller, observer, plant; the same scenario) starts on the SAME domain with the same (default)
+# device name; two_devices_test.sh runs two under different names. A's series.csv, chattering files and summary
 # metrics still equal exo-sim's bit for bit (a foreign sample accepted anywhere in A's loop would
 # change them), every one of A's samples is logged, A's four processes exit 0; B's four
 # processes refuse to start (exit 3, naming the duplicate) and report no FAILED under their role's
@@ -29,7 +30,7 @@ wait_set A 60 0
 for role in plant observer controller monitor; do wait_exit "B-$role" 60; done
 same_as_sim "$WORK/sim" "$WORK/A-run"
 # B's four processes refuse to start: exit 3, one error line naming the duplicate
-# (two endpoints where one belongs, another process of their role by pid and GUID, or the peer
+# (two endpoints where one belongs, another process of their role and device by pid and GUID, or the peer
 # they matched, by pid, already in A's run) or, when A's busy loop starved their discovery past
 # --peer-timeout, naming the peers missing; at least one must have seen A.
 named=0
@@ -38,7 +39,7 @@ for role in plant observer controller monitor; do
   line=$(grep -h "exo-$role: error: " "$WORK/$label.log" | head -1) || true
   echo "$label: exit ${RC[$label]}: ${line:-no error line}"
   [ "${RC[$label]}" -eq 3 ] || fail "$label exited with ${RC[$label]}, not 3 (refused at start)"
-  if grep -Eq "exo-$role: error: (.* where exactly one belongs \(.*\)|another exo-$role \(pid [0-9]+, status writer [0-9a-f.|]+\) is on this domain|the matched [a-z]+ \(pid [0-9]+\) is already in a run)" "$WORK/$label.log"; then
+  if grep -Eq "exo-$role: error: (.* where exactly one belongs \(.*\)|another exo-$role of device 'exo' \(pid [0-9]+, status writer [0-9a-f.|]+\) is on domain $d: |the matched [a-z]+ of device 'exo' \(pid [0-9]+\) is already in a run)" "$WORK/$label.log"; then
     named=$((named + 1))
   else
     # A's lockstep loop keeps both cores busy: B's discovery can starve past its peer timeout.

@@ -276,11 +276,15 @@ case "$CASE" in
     done
     expect_line "$WORK/out" "  monitor: host local, terminal, required"
     expect_line "$WORK/out" "--domain 7"
-    run_launch "$local_file" --set "build_dir=$WORK/bin" --set domain_id=7
+    run_launch "$local_file" --set "build_dir=$WORK/bin" --set domain_id=7 --set device=left-leg
     expect_rc 0 "$RC"
     expect_line "$WORK/out" "[plant     ] exo-plant "
     expect_line "$WORK/out" "[monitor   ] exo-monitor "
-    grep -qE '^\[monitor   \] exo-monitor .*nominal\.yaml --domain 7 --mode realtime --output ?$' "$WORK/out" || fail "monitor args not resolved"
+    grep -qE '^\[monitor   \] exo-monitor .*nominal\.yaml --domain 7 --mode realtime --device left-leg --output ?$' "$WORK/out" || fail "monitor args not resolved"
+    for name in plant observer controller; do
+      grep -qE "^\[$name *\] exo-$name .*nominal\.yaml --domain 7 --mode realtime --device left-leg$" "$WORK/out" ||
+        fail "$name args not resolved"
+    done
     run_launch "$local_file" --set "build_dir=$WORK/nonexistent"
     expect_rc 2 "$RC"
     expect_line "$WORK/err" "processes[0].command: '$WORK/nonexistent/exo-plant' does not exist"

@@ -157,6 +157,26 @@ TEST(DoctorDomain, ThisHostsIdOnAnotherHostsAddressesIsACollision) {
   EXPECT_NE(f[1].detail.find("78fd"), std::string::npos);
 }
 
+TEST(DoctorDomain, AnotherDevicesProcessesAreNoConflictForADeviceGiven) {
+  dds::ParticipantScan scan;
+  scan.own_host_id = 0x78fd;
+  auto left = participant("plant", 0x78fd, {"10.0.0.1"}, "exo 0.1.0 idl abc");
+  left.device = "left";
+  scan.others.push_back(left);
+  auto f = judge_domain(3, scan, "exo 0.1.0 idl abc", {"10.0.0.1"}, "right");
+  ASSERT_EQ(f.size(), 1u);
+  EXPECT_EQ(f[0].verdict, Verdict::ok) << f[0].detail;
+  EXPECT_NE(f[0].detail.find("no exo process of device 'right'"), std::string::npos) << f[0].detail;
+  EXPECT_NE(f[0].detail.find("'plant' of device 'left'"), std::string::npos) << f[0].detail;
+  // The same device, or no device given: the run would meet it.
+  for (const std::string_view device : {std::string_view("left"), std::string_view()}) {
+    f = judge_domain(3, scan, "exo 0.1.0 idl abc", {"10.0.0.1"}, device);
+    ASSERT_EQ(f.size(), 1u);
+    EXPECT_EQ(f[0].verdict, Verdict::warn) << device;
+    EXPECT_NE(f[0].detail.find("'plant' of device 'left'"), std::string::npos) << f[0].detail;
+  }
+}
+
 TEST(DoctorFormat, EveryFindingIsALineAndItsFixIsIndentedBelow) {
   const std::string text = format({Finding{"clock", Verdict::ok, "tsc", ""}, Finding{"shm", Verdict::warn, "2 stale", "clean"}});
   EXPECT_EQ(text, "[ ok ] clock: tsc\n[warn] shm: 2 stale\n       fix: clean\n");

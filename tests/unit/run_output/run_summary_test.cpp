@@ -53,7 +53,7 @@ TEST(RunSummary, InProcessSummaryHasTheSharedKeysAndItsSpeed) {
   EXPECT_EQ(j["interrupted"], false);
   EXPECT_EQ(j["wall_time_s"], 0.5);
   EXPECT_EQ(j["simulated_seconds_per_wall_second"].get<double>(), 4000.0 * s.sample_period_s() / 0.5);
-  for (const char* key : {"domain_id", "expected_samples", "monitor", "plant", "latency", "realtime_settings",
+  for (const char* key : {"domain_id", "device", "expected_samples", "monitor", "plant", "latency", "realtime_settings",
                           "observer", "controller"})
     EXPECT_FALSE(j.contains(key)) << key;
 }
@@ -89,7 +89,8 @@ TEST(RunSummary, LoopDesignFiguresAreTheModelLibrarysAndFollowTheRate) {
 }
 
 TEST(RunSummary, DistributedFiguresGoUnderTheMonitorsKeys) {
-  const Scenario s = shipped("nominal");  // 1 kHz
+  Scenario s = shipped("nominal");  // 1 kHz
+  s.distributed.device = "left-leg";
   RunSummary run;
   run.tool = "exo-monitor";
   run.mode = "realtime";
@@ -119,6 +120,7 @@ TEST(RunSummary, DistributedFiguresGoUnderTheMonitorsKeys) {
   EXPECT_EQ(j["tool"], "exo-monitor");
   EXPECT_EQ(j["interrupted"], true);
   EXPECT_EQ(j["domain_id"], 42);
+  EXPECT_EQ(j["device"], "left-leg");
   EXPECT_EQ(j["expected_samples"], 1000u);
   const auto& mon = j["monitor"];
   EXPECT_EQ(mon["lost_samples"], 100u);

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <limits>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 #include "scenario/scenario.h"
@@ -325,6 +326,30 @@ TEST_F(BadScenarioFile, MoreWindowsThanTheBoundAreRefused) {
 TEST_F(BadScenarioFile, NameMustBeUsableInAFolderName) {
   expect_error("name: \"my run/2\"\n", "name", "must be non-empty letters, digits");
   expect_error("name: \"\"\n", "name", "must be non-empty");
+}
+
+TEST_F(BadScenarioFile, DeviceMustBeAShortNameOfLettersDigitsDashOrUnderscore) {
+  expect_error("distributed:\n  device: \"left leg\"\n", "distributed.device",
+               "must be 1..32 letters, digits, '-' or '_', got 'left leg'");
+  expect_error("distributed:\n  device: \"\"\n", "distributed.device", "must be 1..32 letters, digits");
+  expect_error("distributed:\n  device: left.leg\n", "distributed.device", "got 'left.leg'");
+  expect_error("distributed:\n  device: " + std::string(33, 'a') + "\n", "distributed.device", "(33 characters)");
+}
+
+TEST(ScenarioDevice, DefaultsToExoAndTakesEveryAllowedName) {
+  EXPECT_EQ(parse_scenario("", "empty.yaml").distributed.device, "exo");
+  for (const std::string& name :
+       std::vector<std::string>{"left-leg", "R_2", std::string(kMaxDeviceNameLength, 'z'), "7"}) {
+    EXPECT_EQ(parse_scenario("distributed:\n  device: \"" + name + "\"\n", "t.yaml").distributed.device, name);
+    EXPECT_FALSE(device_name_problem(name).has_value()) << name;
+  }
+  // The resolved YAML reads back to the same device.
+  Scenario s;
+  s.distributed.device = "123";
+  EXPECT_EQ(parse_scenario(scenario_to_yaml(s), "resolved.yaml").distributed.device, "123");
+  for (const std::string& name : std::vector<std::string>{"", "a/b", "a\nb", "a*", std::string(33, 'x')}) {
+    EXPECT_TRUE(device_name_problem(name).has_value()) << name;
+  }
 }
 
 TEST(ScenarioErrors, MessageHasTheDocumentedForm) {
