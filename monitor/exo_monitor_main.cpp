@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
     exo::SampleSource plant;
     if (const auto refused = exo::detail::exactly_one(
             logs.matched_writers(), "writers",
-            exo::dds::TopicTraits<exo_msgs::SampleLogBatch>::topic_name, plant)) {
+            exo::dds::TopicTraits<exo_msgs::SampleLogBatch>::topic_name, plant, participant.device())) {
       std::cerr << "exo-monitor: error: " << *refused << "\n";
       presence.set_state(exo_msgs::PROCESS_FAILED);
       return exo::exit_codes::peers_missing;

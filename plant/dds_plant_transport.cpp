@@ -53,7 +53,8 @@ std::optional<std::string> DdsPlantTransport::pin_peers(bool with_monitor, Sampl
   // later, on a loaded host seconds later): then its statuses are not pinned, but two refuse the
   // start.
   if (auto refused = detail::exactly_one(commands_.matched_writers(),
-                                         "writers", dds::topic::torque_command, controller_writer)) {
+                                         "writers", dds::topic::torque_command, controller_writer,
+                                         participant_.device())) {
     return refused;
   }
   presence_.trust(process::controller, controller_writer);
@@ -61,7 +62,7 @@ std::optional<std::string> DdsPlantTransport::pin_peers(bool with_monitor, Sampl
                               const char* name) -> std::optional<std::string> {
     SampleSource reader;
     if (found.empty()) return std::nullopt;
-    if (auto refused = detail::exactly_one(found, "readers", topic, reader)) return refused;
+    if (auto refused = detail::exactly_one(found, "readers", topic, reader, participant_.device())) return refused;
     presence_.trust(name, reader);
     return std::nullopt;
   };

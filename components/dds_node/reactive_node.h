@@ -48,15 +48,16 @@ inline std::string guid_list(const std::vector<SampleSource>& sources) {
   return text;
 }
 
-/// Exactly one endpoint on `topic`: nullopt and `chosen` set; else the refusal naming them all.
+/// Exactly one endpoint on `topic`: nullopt and `chosen` set; else the refusal naming them all
+/// and the `device` whose partition they matched in.
 inline std::optional<std::string> exactly_one(const std::vector<SampleSource>& found, const char* what,
-                                              const char* topic, SampleSource& chosen) {
+                                              const char* topic, SampleSource& chosen, const std::string& device) {
   if (found.size() == 1) {
     chosen = found.front();
     return std::nullopt;
   }
   return std::to_string(found.size()) + " " + what + " matched on topic '" + topic + "' where exactly one belongs (" +
-         guid_list(found) + "): another system on this domain? Refusing to start";
+         guid_list(found) + "): another system of device '" + device + "' on this domain? Refusing to start";
 }
 
 }  // namespace detail
@@ -97,14 +98,14 @@ int run_reactive_node(const ReactiveNodeIdentity& identity, const NodeOptions& o
   SampleSource plant;
   const auto pin_peers = [&]() -> std::optional<std::string> {
     if (auto refused = detail::exactly_one(inputs.matched_writers(),
-                                           "writers", input_topic, upstream)) {
+                                           "writers", input_topic, upstream, participant.device())) {
       return refused;
     }
     plant = upstream;
     if (!identity.plant_is_upstream) {
       if (auto refused = detail::exactly_one(
               outbox.writer().matched_readers(), "readers", output_topic,
-              plant)) {
+              plant, participant.device())) {
         return refused;
       }
       presence.trust(identity.upstream, upstream);

@@ -71,6 +71,9 @@ exo_distributed_test(estop_monitor_auto 90
   ${dist_dir}/estop_keys_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 100 monitor-auto)  # shares concurrent_domains' range (RESOURCE_LOCK)
 exo_distributed_test(second_system 90
   ${dist_dir}/second_system_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 0)  # shares lockstep_nominal's range (RESOURCE_LOCK)
+# The same with both systems named --device left-leg: refused alike, the lines naming the device.
+exo_distributed_test(second_system_named_device 90
+  ${dist_dir}/second_system_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 0 left-leg)  # shares lockstep_nominal's range (RESOURCE_LOCK)
 # Two devices (left, right) on one domain at once, each run equal to its own exo-sim run.
 exo_distributed_test(two_devices 90
   ${dist_dir}/two_devices_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 20)  # shares lockstep_noise's range (RESOURCE_LOCK)

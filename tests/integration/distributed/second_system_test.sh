@@ -9,10 +9,13 @@
 # name; every exit code and A's foreign counts are printed; /dev/shm is clean. B's monitor matters
 # most: it subscribes to A's lossless lockstep log (reliable, KEEP_ALL), and a second monitor that
 # stayed would hold A's run; it leaves within the 1 s the start rule waits for statuses.
-# Usage: second_system_test.sh <bin-dir> <source-dir> <domain-offset>
+# Usage: second_system_test.sh <bin-dir> <source-dir> <domain-offset> [device]
+# (both systems --device DEVICE; without it, the scenario's default device 'exo')
 BIN=$1 SRC=$2
 source "$(dirname "$0")/lib.sh"
 claim_domain "$3"
+device=${4:-exo}
+[ $# -lt 4 ] || SET_OPTS=(--device "$device")
 scenario="$HERE/nominal-10kHz-4s.yaml"
 
 run_sim "$scenario" "$WORK/sim"
@@ -39,7 +42,7 @@ for role in plant observer controller monitor; do
   line=$(grep -h "exo-$role: error: " "$WORK/$label.log" | head -1) || true
   echo "$label: exit ${RC[$label]}: ${line:-no error line}"
   [ "${RC[$label]}" -eq 3 ] || fail "$label exited with ${RC[$label]}, not 3 (refused at start)"
-  if grep -Eq "exo-$role: error: (.* where exactly one belongs \(.*\)|another exo-$role of device 'exo' \(pid [0-9]+, status writer [0-9a-f.|]+\) is on domain $d: |the matched [a-z]+ of device 'exo' \(pid [0-9]+\) is already in a run)" "$WORK/$label.log"; then
+  if grep -Eq "exo-$role: error: (.* where exactly one belongs \(.*\): another system of device '$device' on this domain|another exo-$role of device '$device' \(pid [0-9]+, status writer [0-9a-f.|]+\) is on domain $d: |the matched [a-z]+ of device '$device' \(pid [0-9]+\) is already in a run)" "$WORK/$label.log"; then
     named=$((named + 1))
   else
     # A's lockstep loop keeps both cores busy: B's discovery can starve past its peer timeout.
@@ -68,4 +71,4 @@ echo "A: exits plant ${RC[A-plant]} observer ${RC[A-observer]} controller ${RC[A
   "$samples of $expected samples, logged all, lost 0; foreign refused: plant $(foreign A-plant)," \
   "observer $(foreign A-observer), controller $(foreign A-controller)"
 check_shm 0
-echo "second system on domain $d: A's run equals exo-sim's; B's four processes refused to start (exit 3)"
+echo "second system of device '$device' on domain $d: A's run equals exo-sim's; B's four processes refused to start (exit 3)"

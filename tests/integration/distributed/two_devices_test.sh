@@ -7,13 +7,26 @@
 # them: the two runs differ), the two plants' runs overlap in time, all 8 processes exit 0 and
 # count no foreign input, each summary.json and scenario.yaml names its device, an e-stop sent to
 # a third device while both run reaches neither plant (exo-estop finds no plant of that device; a
-# plant that took it would have latched and left exo-sim's path), and /dev/shm is clean.
+# plant that took it would have latched and left exo-sim's path), and /dev/shm is clean. First, a
+# bad device name is refused by each of the five programs.
 # Usage: two_devices_test.sh <bin-dir> <source-dir> <domain-offset>
 BIN=$1 SRC=$2
 source "$(dirname "$0")/lib.sh"
 claim_domain "$3"
 started_s=$SECONDS
 declare -A SCENARIO=([left]="$HERE/nominal-10kHz-4s.yaml" [right]="$HERE/nominal-8s-push.yaml")
+
+# A bad device name is refused by every process, naming the option and the value (exit 2).
+for exe in exo-plant exo-observer exo-controller exo-monitor exo-estop; do
+  rc=0
+  if [ $exe = exo-estop ]; then
+    "$BIN/$exe" engage --domain "$d" --device "left leg" > "$WORK/bad-$exe.txt" 2>&1 || rc=$?
+  else
+    "$BIN/$exe" "${SCENARIO[left]}" --domain "$d" --device "left leg" > "$WORK/bad-$exe.txt" 2>&1 || rc=$?
+  fi
+  [ $rc -eq 2 ] && grep -q "^$exe: error: --device: must be 1..32 letters, digits, '-' or '_', got 'left leg'" \
+    "$WORK/bad-$exe.txt" || fail "$exe --device 'left leg' exited $rc: $(cat "$WORK/bad-$exe.txt")"
+done
 
 for device in left right; do run_sim "${SCENARIO[$device]}" "$WORK/sim-$device"; done
 cmp -s "$WORK/sim-left/series.csv" "$WORK/sim-right/series.csv" &&
