@@ -8,7 +8,8 @@
 # count no foreign input, each summary.json and scenario.yaml names its device, an e-stop sent to
 # a third device while both run reaches neither plant (exo-estop finds no plant of that device; a
 # plant that took it would have latched and left exo-sim's path), and /dev/shm is clean. First, a
-# bad device name is refused by each of the five programs.
+# bad device name is refused by each of the five programs; last, the two devices run in real time
+# on a new domain and exo-estop --device left latches left's plant and not right's.
 # Usage: two_devices_test.sh <bin-dir> <source-dir> <domain-offset>
 BIN=$1 SRC=$2
 source "$(dirname "$0")/lib.sh"
@@ -79,6 +80,40 @@ start, end = max(r["run_start_ns"] for r in runs), min(r["run_end_ns"] for r in 
 assert all(r["run_start_ns"] > 0 for r in runs) and start < end, runs
 print(f"the runs overlapped {(end - start) * 1e-9:.2f} s")
 PY
+
+# Real time, both devices on a new domain: exo-estop --device left latches left's plant (it ends
+# latched: exit 5) and not right's (exit 0, no engagement). SCHED_FIFO where allowed, so that a
+# stall of the loaded host does not trip a plant's own watchdog into the safe state.
+lockstep_domain=$d
+claim_domain "$3"
+! chrt -f 80 true 2> /dev/null || CONTROL_OPTS=(--fifo-priority 80)
+for device in left right; do
+  SET_OPTS=(--device "$device")
+  start_set "rt-$device" "$HERE/nominal-6s.yaml" "$d" realtime 0 monitor controller observer plant
+done
+SET_OPTS=()
+for device in left right; do wait_for_line "$WORK/rt-$device-plant.log" "exo-plant: running" 30; done
+snapshot_shm "${PID[@]}"
+start estop-left exo-estop engage --domain "$d" --device left --reason "two devices test" --timeout-s 5
+wait_exit estop-left 15
+[ "${RC[estop-left]}" -eq 0 ] && grep -q "exo-estop: the plant acknowledged: e-stop latched" "$WORK/estop-left.log" ||
+  fail "exo-estop --device left exited ${RC[estop-left]} without the plant's acknowledgement"
+running "${PID[rt-right-plant]}" || fail "right's real-time plant ended before the e-stop was acknowledged"
+snapshot_shm "${PID[@]}"
+for role in plant observer controller monitor; do
+  for device in left right; do wait_exit "rt-$device-$role" 30; done
+  expected_left=0
+  [ $role = plant ] && expected_left=5
+  [ "${RC[rt-left-$role]}" -eq $expected_left ] || fail "rt-left-$role exited ${RC[rt-left-$role]}, expected $expected_left"
+  [ "${RC[rt-right-$role]}" -eq 0 ] || fail "rt-right-$role exited ${RC[rt-right-$role]}, expected 0"
+done
+python3 - "$WORK/rt-left-run/summary.json" "$WORK/rt-right-run/summary.json" <<'PY' || fail "the e-stop reached the wrong plant"
+import json, sys
+left, right = (json.load(open(p))["plant"]["safety"] for p in sys.argv[1:3])
+assert left["estop_engagements"] == 1 and left["estop_engaged"], left
+assert right["estop_engagements"] == 0 and not right["estop_engaged"], right
+PY
+echo "real time: left's plant latched by exo-estop --device left, right's not: $(grep -ho "e-stop: [0-9]* engagement(s)" "$WORK/rt-left-plant.log" "$WORK/rt-right-plant.log" | paste -sd ' ' -)"
 check_shm 0
-echo "two devices on domain $d at once: each run equals its own exo-sim run; the ghost e-stop reached no plant;" \
-  "$((SECONDS - started_s)) s"
+echo "two devices on domain $lockstep_domain at once: each run equals its own exo-sim run; the ghost e-stop reached no plant;" \
+  "on domain $d the e-stop of device left reached left's plant only; $((SECONDS - started_s)) s"
