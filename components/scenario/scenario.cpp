@@ -1,7 +1,6 @@
 #include "scenario/scenario.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 
 namespace exo {
@@ -12,12 +11,15 @@ constexpr double kSettledStart_s = 2.0;
 }  // namespace
 
 std::optional<std::string> device_name_problem(std::string_view name) {
+  // ASCII only, whatever the locale: the name is part of a DDS partition name.
   const bool allowed = std::all_of(name.begin(), name.end(), [](char ch) {
-    return std::isalnum(static_cast<unsigned char>(ch)) != 0 || ch == '-' || ch == '_';
+    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '-' || ch == '_';
   });
   if (!name.empty() && name.size() <= kMaxDeviceNameLength && allowed) return std::nullopt;
+  const std::string length =
+      name.size() > kMaxDeviceNameLength ? " (" + std::to_string(name.size()) + " characters)" : "";
   return "must be 1.." + std::to_string(kMaxDeviceNameLength) + " letters, digits, '-' or '_', got '" +
-         std::string(name) + "'" + (name.size() > kMaxDeviceNameLength ? " (" + std::to_string(name.size()) + " characters)" : "");
+         std::string(name) + "'" + length;
 }
 
 std::uint64_t Scenario::sample_count() const noexcept {

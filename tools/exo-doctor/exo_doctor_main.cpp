@@ -105,9 +105,11 @@ int main(int argc, char** argv) {
   app.add_flag("--no-scan", no_scan, "do not join the domain (local checks only)");
   app.add_option("--device", device, "the device of the run to check for: other devices' processes are no conflict");
   CLI11_PARSE(app, argc, argv);
-  if (const auto problem = device.empty() && app.count("--device") == 0 ? std::nullopt : exo::device_name_problem(device)) {
-    std::cerr << "exo-doctor: error: --device: " << *problem << "\n";
-    return 2;
+  if (app.count("--device") > 0) {
+    if (const auto problem = exo::device_name_problem(device)) {
+      std::cerr << "exo-doctor: error: --device: " << *problem << "\n";
+      return 2;
+    }
   }
 
   using namespace exo::doctor;

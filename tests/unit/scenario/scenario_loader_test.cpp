@@ -347,7 +347,7 @@ TEST(ScenarioDevice, DefaultsToExoAndTakesEveryAllowedName) {
   Scenario s;
   s.distributed.device = "123";
   EXPECT_EQ(parse_scenario(scenario_to_yaml(s), "resolved.yaml").distributed.device, "123");
-  for (const std::string& name : std::vector<std::string>{"", "a/b", "a\nb", "a*", std::string(33, 'x')}) {
+  for (const std::string& name : std::vector<std::string>{"", "a/b", "a\nb", "a*", "l\xc3\xa9" "ft", std::string(33, 'x')}) {
     EXPECT_TRUE(device_name_problem(name).has_value()) << name;
   }
 }
