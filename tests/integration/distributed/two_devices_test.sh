@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Two devices on one domain: complete systems of device "left" (nominal-10kHz-4s.yaml: 40 000
-# samples, the longer run) and of device "right" (nominal-8s-push.yaml: 1 kHz, another step load)
-# run in lockstep at the same time on the SAME domain, each scoped by its --device (docs/dds.md,
+# samples) and of device "right" (push-10kHz-3s.yaml: 30 000 samples, another step load) run in
+# lockstep at the same time on the SAME domain, each scoped by its --device (docs/dds.md,
 # "Devices"). Each run's series.csv, chattering files and summary metrics equal its own exo-sim
 # run's byte for byte (one sample of the other device accepted anywhere in a loop would change
 # them: the two runs differ), the two plants' runs overlap in time, all 8 processes exit 0 and
@@ -15,7 +15,7 @@ BIN=$1 SRC=$2
 source "$(dirname "$0")/lib.sh"
 claim_domain "$3"
 started_s=$SECONDS
-declare -A SCENARIO=([left]="$HERE/nominal-10kHz-4s.yaml" [right]="$HERE/nominal-8s-push.yaml")
+declare -A SCENARIO=([left]="$HERE/nominal-10kHz-4s.yaml" [right]="$HERE/push-10kHz-3s.yaml")
 
 # A bad device name is refused by every process, naming the option and the value (exit 2).
 for exe in exo-plant exo-observer exo-controller exo-monitor exo-estop; do
