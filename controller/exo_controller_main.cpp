@@ -18,7 +18,12 @@ int main(int argc, char** argv) {
                "Turns state estimates into torque commands for exo-plant."};
   exo::NodeOptions options;
   exo::add_node_options(app, options);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints the message (or the help)
+    return rc == 0 ? exo::exit_codes::finished : exo::exit_codes::bad_input;
+  }
 
   try {
     const exo::Scenario scenario = exo::load_node_scenario(options);

@@ -160,11 +160,23 @@ std::vector<std::pair<std::string, std::string>> parse_environment(const Reader&
                                                                    const YAML::Node& env,
                                                                    const std::string& env_path);
 
+/// A `transport:` value: what the exo programs' --transport takes (components/dds_transport,
+/// transport_choice.h; the launcher links no Fast DDS, so the spellings are repeated here).
+std::string parse_transport(const Reader& reader, const Expander& expand, const YAML::Node& node,
+                            const std::string& key_path) {
+  std::string text = expand(node, key_path);
+  if (text != "auto" && text != "shm" && text != "udp") {
+    reader.fail(node, key_path, fmt::format("expected auto, shm or udp, got '{}'", text));
+  }
+  return text;
+}
+
 ProcessSpec parse_process(const Reader& reader, const Expander& expand, const YAML::Node& node,
                           const std::string& key_path) {
   reader.expect_map(node, key_path);
   reader.expect_keys(node, key_path,
-                     {"name", "command", "args", "env", "host", "working_dir", "start_delay_s", "required", "role"});
+                     {"name", "command", "args", "env", "host", "working_dir", "start_delay_s", "required", "role",
+                      "transport"});
   ProcessSpec spec;
   spec.key_path = key_path;
   spec.line = Reader::line_of(node);
@@ -214,6 +226,9 @@ ProcessSpec parse_process(const Reader& reader, const Expander& expand, const YA
   }
   if (const YAML::Node required = node["required"]) {
     spec.required = reader.boolean(required, Reader::join(key_path, "required"));
+  }
+  if (const YAML::Node transport = node["transport"]) {
+    spec.transport = parse_transport(reader, expand, transport, Reader::join(key_path, "transport"));
   }
   if (const YAML::Node role = node["role"]) {
     const std::string role_path = Reader::join(key_path, "role");
@@ -386,6 +401,99 @@ ShutdownPolicy parse_shutdown(const Reader& reader, const YAML::Node& node) {
   return policy;
 }
 
+constexpr std::string_view kDiscoveryServerName = "discovery_server";
+
+/// The exo programs that make a DDS participant, so take --transport and --discovery-server.
+bool makes_participant(const ProcessSpec& spec) {
+  static constexpr std::array<std::string_view, 6> programs{"exo-plant",   "exo-observer", "exo-controller",
+                                                            "exo-monitor", "exo-estop",    "exo-doctor"};
+  const std::string file = std::filesystem::path(spec.command).filename().string();
+  return std::find(programs.begin(), programs.end(), file) != programs.end();
+}
+
+/// `discovery_server: {host, port, address, command}` as the service process that runs it.
+ProcessSpec parse_discovery_server(const Reader& reader, const Expander& expand, const YAML::Node& node,
+                                   const LaunchPlan& plan) {
+  constexpr std::string_view path = "discovery_server";
+  reader.expect_map(node, path);
+  reader.expect_keys(node, path, {"host", "port", "address", "command"});
+  ProcessSpec spec;
+  spec.name = std::string(kDiscoveryServerName);
+  spec.key_path = std::string(path);
+  spec.line = Reader::line_of(node);
+  spec.role = ProcessRole::service;
+  spec.required = true;
+  if (const YAML::Node host = node["host"]) {
+    spec.host = expand(host, Reader::join(path, "host"));
+    spec.host_line_number = Reader::line_of(host);
+  }
+  const HostSpec* remote = plan.find_host(spec.host);
+  if (spec.host != kLocalHost && remote == nullptr) {
+    reader.fail(node["host"], Reader::join(path, "host"),
+                fmt::format("unknown host '{}' (local or a name under `hosts`)", spec.host));
+  }
+  long port = 11811;
+  if (const YAML::Node value = node["port"]) {
+    const std::string text = expand(value, Reader::join(path, "port"));
+    char* end = nullptr;
+    errno = 0;
+    port = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || port < 1 || port > 65535) {
+      reader.fail(value, Reader::join(path, "port"), fmt::format("expected a port 1..65535, got '{}'", text));
+    }
+  }
+  std::string address;
+  if (const YAML::Node value = node["address"]) {
+    address = expand(value, Reader::join(path, "address"));
+    if (address.empty() || address.find_first_of(" \t:'\"\\;&|$`") != std::string::npos || address.front() == '-') {
+      reader.fail(value, Reader::join(path, "address"), fmt::format("'{}' is not an IPv4 address or host name", address));
+    }
+  } else if (remote != nullptr) {
+    address = remote->address;
+  } else {
+    const auto elsewhere = [](const ProcessSpec& p) { return p.host != kLocalHost; };
+    if (std::any_of(plan.processes.begin(), plan.processes.end(), elsewhere) || (plan.estop && elsewhere(*plan.estop))) {
+      reader.fail(node, Reader::join(path, "address"),
+                  "missing: processes run on other hosts, so give the address they reach this host at");
+    }
+    address = "127.0.0.1";
+  }
+  // Debian's fastdds-tools puts it in /usr/bin; a remote command without '/' would be looked up
+  // in the host's bin_dir (exo's programs), so the remote default is the full path.
+  spec.command = remote != nullptr ? "/usr/bin/fastdds" : "fastdds";
+  if (const YAML::Node command = node["command"]) {
+    spec.command = expand(command, Reader::join(path, "command"));
+    spec.command_line_number = Reader::line_of(command);
+  }
+  spec.args = {"discovery", "-i", "0", "-l", address, "-p", std::to_string(port)};
+  return spec;
+}
+
+/// Appends --transport (its own `transport:`, else the file's for an exo program) and
+/// --discovery-server (exo programs) to `spec.args`; refuses args that give them already.
+void add_dds_options(const Reader& reader, const LaunchPlan& plan, ProcessSpec& spec) {
+  const auto append = [&](std::string_view option, const std::string& value, std::string_view setting) {
+    if (std::find(spec.args.begin(), spec.args.end(), option) != spec.args.end()) {
+      reader.fail_at(spec.line, Reader::join(spec.key_path, "args"),
+                     fmt::format("gives {} while the launch file's `{}` applies: use one", option, setting));
+    }
+    spec.args.emplace_back(option);
+    spec.args.push_back(value);
+  };
+  const bool exo_program = makes_participant(spec);
+  const std::string transport = !spec.transport.empty() ? spec.transport : exo_program ? plan.transport : "";
+  if (!transport.empty()) {
+    if (transport == "shm" && plan.discovery_server) {
+      reader.fail_at(spec.line, spec.transport.empty() ? "transport" : Reader::join(spec.key_path, "transport"),
+                     "shm cannot reach the discovery server (it listens on UDP): use auto or udp");
+    }
+    append("--transport", transport, spec.transport.empty() ? "transport" : Reader::join(spec.key_path, "transport"));
+  }
+  if (plan.discovery_server && exo_program) {
+    append("--discovery-server", *plan.discovery_server, "discovery_server");
+  }
+}
+
 }  // namespace
 
 bool LaunchPlan::has_terminal_process() const noexcept {
@@ -404,6 +512,8 @@ const char* to_string(ProcessRole role) noexcept {
       return "worker";
     case ProcessRole::terminal:
       return "terminal";
+    case ProcessRole::service:
+      return "service";
   }
   return "?";
 }
@@ -440,7 +550,8 @@ LaunchPlan parse_launch_file(const std::string& yaml_text, const std::string& or
     reader.fail_at(0, "", "is empty, expected a launch file (see docs/launch.md)");
   }
   reader.expect_map(root, "");
-  reader.expect_keys(root, "", {"name", "variables", "hosts", "processes", "shutdown", "estop"});
+  reader.expect_keys(root, "",
+                     {"name", "variables", "hosts", "processes", "shutdown", "estop", "transport", "discovery_server"});
 
   LaunchPlan plan;
   plan.source_path = origin;
@@ -561,6 +672,27 @@ LaunchPlan parse_launch_file(const std::string& yaml_text, const std::string& or
     spec.required = false;
     check_host(spec);
     plan.estop = std::move(spec);
+  }
+  if (const YAML::Node transport = root["transport"]) {
+    plan.transport = parse_transport(reader, expand, transport, "transport");
+  }
+  std::optional<ProcessSpec> server;
+  if (const YAML::Node node = root["discovery_server"]) {
+    server = parse_discovery_server(reader, expand, node, plan);
+    if (names.contains(server->name) || (plan.estop && plan.estop->name == server->name)) {
+      reader.fail(node, "discovery_server",
+                  fmt::format("'{}' is the discovery server's process name, and a process uses it", server->name));
+    }
+    plan.discovery_server = server->args[4] + ":" + server->args[6];
+  }
+  for (ProcessSpec& spec : plan.processes) {
+    add_dds_options(reader, plan, spec);
+  }
+  if (plan.estop) {
+    add_dds_options(reader, plan, *plan.estop);
+  }
+  if (server) {
+    plan.processes.insert(plan.processes.begin(), std::move(*server));
   }
   return plan;
 }

@@ -20,6 +20,7 @@ class LaunchFileError : public std::runtime_error {
 enum class ProcessRole {
   worker,    ///< runs until it exits or the run ends
   terminal,  ///< the run ends when every terminal process has exited (e.g. the monitor)
+  service,   ///< started first, stopped once every other process has exited (the discovery server)
 };
 
 /// One process, every ${...} already substituted.
@@ -38,6 +39,7 @@ struct ProcessSpec {
   int command_line_number = 0;      ///< 1-based line of `command`
   int working_dir_line_number = 0;  ///< 1-based line of `working_dir`, 0 if not given
   int host_line_number = 0;         ///< 1-based line of `host`, 0 if not given
+  std::string transport;            ///< its `transport:` ("" = the file's default), already in `args`
 };
 
 /// A remote host (key `hosts`, docs/launch.md "Remote hosts"): where and as whom ssh logs in, and
@@ -81,6 +83,12 @@ struct LaunchPlan {
   /// run goes, a line "e"/"estop" or "r"/"reset" on the launcher's stdin runs it with `engage` or
   /// `reset` and `--reason TEXT` appended, as an optional process (docs/launch.md).
   std::optional<ProcessSpec> estop;
+  /// `transport:` (auto | shm | udp), given as --transport to every exo program that makes a
+  /// participant unless its process sets its own; "" = none given (the programs' default, auto).
+  std::string transport;
+  /// `discovery_server:`: the address processes get as --discovery-server ADDRESS:PORT; the server
+  /// itself is the service process at the front of `processes` (fastdds discovery -i 0 ...).
+  std::optional<std::string> discovery_server;
 
   [[nodiscard]] bool has_terminal_process() const noexcept;
   /// The remote host `name`, or nullptr for "local" (the reader refuses any other name).

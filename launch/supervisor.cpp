@@ -119,6 +119,7 @@ struct Supervisor::Impl {
   int interrupt_signal = 0;
   bool finished = false;
   bool gave_up = false;
+  bool services_stopping = false;  ///< the services got their first stop signal
 
   // The operator's e-stop (plan.estop): commands typed on stdin, each run as an optional child.
   bool operator_input = false;        ///< stdin is read for e-stop commands
@@ -275,28 +276,46 @@ struct Supervisor::Impl {
     }
   }
 
+  [[nodiscard]] static bool is_service(const Child& c) { return c.spec->role == ProcessRole::service; }
+  [[nodiscard]] bool others_running() const {
+    return std::any_of(children.begin(), children.end(),
+                       [](const Child& c) { return c.phase == Phase::running && !is_service(c); });
+  }
+
   void evaluate() {
     const auto count = [&](auto&& predicate) {
       return std::count_if(children.begin(), children.end(), predicate);
     };
     const auto running = count([](const Child& c) { return c.phase == Phase::running; });
     if (stop_reason != StopReason::none) {
+      // The services (the discovery server) outlive the others: their stop sequence starts over
+      // once the last other process has exited.
+      if (!services_stopping && !others_running() && running > 0) {
+        stop_stage = 0;
+        send_stage_signal();
+      }
       finished = running == 0 || gave_up;
       return;
     }
-    const auto not_exited = count([](const Child& c) { return c.phase != Phase::exited; });
+    // A service never ends the run, nor keeps it going.
+    const auto not_exited = count([](const Child& c) { return c.phase != Phase::exited && !is_service(c); });
+    const auto services_running = count([](const Child& c) { return c.phase == Phase::running && is_service(c); });
     if (plan.has_terminal_process()) {
       const auto terminal_left = count([](const Child& c) {
         return c.spec->role == ProcessRole::terminal && c.phase != Phase::exited;
       });
       if (terminal_left == 0) {
-        if (not_exited == 0) {
+        if (not_exited == 0 && services_running == 0) {
           finished = true;
         } else {
           begin_stop(StopReason::normal_end, 0, "");
           finished = count([](const Child& c) { return c.phase == Phase::running; }) == 0;
         }
       }
+      return;
+    }
+    if (not_exited == 0 && services_running > 0) {
+      begin_stop(StopReason::normal_end, 0, "");
       return;
     }
     finished = not_exited == 0;
@@ -335,7 +354,12 @@ struct Supervisor::Impl {
   void send_stage_signal() {
     const int sig = kStopSignals.at(stop_stage);
     std::vector<std::string> targets;
+    const bool hold_services = others_running();
+    services_stopping = services_stopping || !hold_services;
     for (auto& child : children) {
+      if (is_service(child) && hold_services) {
+        continue;  // stopped after the others (evaluate())
+      }
       if (child.phase == Phase::running) {
         child.host->signal_group(child.outcome.pid, sig);
         child.outcome.signals_sent |= signal_bit(sig);

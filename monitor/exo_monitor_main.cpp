@@ -46,7 +46,12 @@ int main(int argc, char** argv) {
   app.add_option("--estop-arm-after-s", estop_options.arm_after_s,
                  "with --estop-on-tracking-error-rad: ignore the run before this time (its initial convergence)")
       ->check(CLI::NonNegativeNumber);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints the message (or the help)
+    return rc == 0 ? exo::exit_codes::finished : exo::exit_codes::bad_input;
+  }
 
   try {
     const exo::Scenario scenario = exo::load_node_scenario(options);
@@ -77,8 +82,8 @@ int main(int argc, char** argv) {
     const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
     if (!logs.wait_for_matched(1, std::chrono::duration_cast<std::chrono::nanoseconds>(timeout))) {
       if (exo::rt::stop_requested()) return exo::exit_codes::interrupted;
-      std::cerr << "exo-monitor: error: exo-plant did not match within " << options.peer_timeout_s << " s on domain "
-                << participant.domain_id() << "\n";
+      std::cerr << "exo-monitor: error: exo-plant did not match within " << options.peer_timeout_s << " s on "
+                << participant.where() << participant.unmatched_hint() << "\n";
       presence.set_state(exo_msgs::PROCESS_FAILED);
       return exo::exit_codes::peers_missing;
     }
@@ -109,13 +114,13 @@ int main(int argc, char** argv) {
       return exo::exit_codes::peers_missing;
     }
     presence.set_state(exo_msgs::PROCESS_RUNNING);
-    std::cout << fmt::format("exo-monitor: logging '{}' ({}) on domain {} -> {}; plant log writer {}\n",
-                             scenario.name, settings.mode, participant.domain_id(), folder.string(),
+    std::cout << fmt::format("exo-monitor: logging '{}' ({}) on {} -> {}; plant log writer {}\n",
+                             scenario.name, settings.mode, participant.where(), folder.string(),
                              exo::to_string(plant))
               << std::flush;
 
     return exo::run_monitor({core, presence, batch_box, logging_stopped, estop ? &*estop : nullptr, plant, folder,
-                             participant.domain_id(), exo::rt::describe(rt_report)},
+                             participant.domain_id(), presence.reported_settings()},
                             std::cout, std::cerr);
   } catch (const exo::dds::DdsSetupError& e) {
     std::cerr << "exo-monitor: error: " << e.what() << "\n";

@@ -78,6 +78,6 @@ std::optional<std::string> DdsPlantTransport::pin_peers(bool with_monitor, Sampl
   return second_system_on_domain(presence_, process::plant, process::plant_program, process::controller);
 }
 
-std::string DdsPlantTransport::where() const { return "domain " + std::to_string(participant_.domain_id()); }
+std::string DdsPlantTransport::where() const { return participant_.where(); }
 
 }  // namespace exo

@@ -30,6 +30,35 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
       ->check(CLI::PositiveNumber);
   rt::add_realtime_options(app, o.realtime);
   app.add_flag("--no-monitor", o.no_monitor, "run without exo-monitor: do not wait for it (give it to every process)");
+  add_transport_options(app, o.transport, o.discovery_server);
+}
+
+void add_transport_options(CLI::App& app, dds::TransportKind& transport,
+                           std::optional<dds::DiscoveryServer>& discovery_server) {
+  app.add_option_function<std::string>(
+         "--transport",
+         [&transport](const std::string& text) {
+           const auto kind = dds::parse_transport(text);
+           if (!kind) {
+             throw CLI::ValidationError("--transport", "'" + text + "' is not one of " + dds::transport_values);
+           }
+           transport = *kind;
+         },
+         "auto (data-sharing on one host, else UDPv4; the default) | udp (UDPv4 only, no shared memory) | "
+         "shm (shared memory only: this host)")
+      ->type_name("auto|shm|udp");
+  app.add_option_function<std::string>(
+         "--discovery-server",
+         [&discovery_server](const std::string& text) {
+           try {
+             discovery_server = dds::parse_discovery_server(text, "--discovery-server");
+           } catch (const std::invalid_argument& e) {
+             throw CLI::ValidationError(e.what());
+           }
+         },
+         "ADDRESS:PORT of a Fast DDS Discovery Server (fastdds discovery -i 0): discover peers through it, "
+         "not by multicast")
+      ->type_name("ADDRESS:PORT");
 }
 
 Scenario load_node_scenario(const NodeOptions& o) {
@@ -42,6 +71,8 @@ Scenario load_node_scenario(const NodeOptions& o) {
 dds::ParticipantOptions participant_options(const std::string& name, const NodeOptions& o) {
   dds::ParticipantOptions p = dds::ParticipantOptions::named(name, o.domain_id);
   p.qos_file = o.qos_file;
+  p.transport = o.transport;
+  p.discovery_server = o.discovery_server;
   return p;
 }
 
@@ -71,6 +102,7 @@ std::int64_t steady_ns() {
 NodePresence::NodePresence(dds::DdsParticipant& participant, std::string name, const NodeCounters& counters)
     : name_(std::move(name)),
       counters_(counters),
+      transport_(participant.transport()),
       writer_(participant, dds::profile::status_writer),
       reader_(participant, dds::profile::status_reader,
               [this](const exo_msgs::ProcessStatus& s, const SampleSource& source) { peers_.update(s, source); }) {
@@ -89,13 +121,20 @@ void NodePresence::set_state(exo_msgs::ProcessState state) {
   publish();
 }
 
-void NodePresence::set_realtime_settings(const std::string& description) {
+void NodePresence::set_realtime_settings(const std::string& description_without_transport) {
+  // The status carries the transport beside the real-time settings: the monitor's summary lists both.
+  const std::string description = description_without_transport + " transport=" + dds::to_string(transport_);
   {
     std::lock_guard lock(publish_mutex_);
     realtime_settings_.fill('\0');
     std::memcpy(realtime_settings_.data(), description.data(), std::min<std::size_t>(description.size(), 63));
   }
   publish();
+}
+
+std::string NodePresence::reported_settings() {
+  std::lock_guard lock(publish_mutex_);
+  return std::string(realtime_settings_.data(), strnlen(realtime_settings_.data(), realtime_settings_.size()));
 }
 
 void NodePresence::publish() {
@@ -210,8 +249,8 @@ std::optional<int> start_when_matched(NodePresence& presence, const dds::DdsPart
       std::chrono::duration<double>(options.peer_timeout_s));
   if (!matched(timeout)) {
     if (rt::stop_requested()) return 130;
-    std::cerr << program << ": error: " << peers << " did not match within " << options.peer_timeout_s
-              << " s on domain " << participant.domain_id() << "\n";
+    std::cerr << program << ": error: " << peers << " did not match within " << options.peer_timeout_s << " s on "
+              << participant.where() << participant.unmatched_hint() << "\n";
     presence.set_state(exo_msgs::PROCESS_FAILED);
     return exit_codes::peers_missing;
   }

@@ -39,10 +39,16 @@ struct NodeOptions {
   double peer_timeout_s = 30.0;  ///< how long to wait for peers at start
   rt::RealtimeOptions realtime;  ///< rt::add_realtime_options()
   bool no_monitor = false;  ///< run without exo-monitor (no waiting for it, nothing logged)
+  dds::TransportKind transport = dds::TransportKind::automatic;  ///< --transport auto|shm|udp
+  std::optional<dds::DiscoveryServer> discovery_server;           ///< --discovery-server ADDRESS:PORT
 };
 
 /// Adds the shared options to a CLI11 app (the real-time ones through rt::add_realtime_options).
 void add_node_options(CLI::App& app, NodeOptions& options);
+/// Adds --transport and --discovery-server (also for the tools that make a participant: exo-estop,
+/// exo-doctor). A bad value is a parse error naming the option (exit 2).
+void add_transport_options(CLI::App& app, dds::TransportKind& transport,
+                           std::optional<dds::DiscoveryServer>& discovery_server);
 /// Loads the scenario and applies --mode. Throws ScenarioError / std::invalid_argument naming what is wrong.
 Scenario load_node_scenario(const NodeOptions& options);
 [[nodiscard]] inline const rt::RealtimeOptions& realtime_options(const NodeOptions& options) noexcept {
@@ -71,8 +77,11 @@ class NodePresence final : public PeerDirectory {
   NodePresence& operator=(const NodePresence&) = delete;
 
   void set_state(exo_msgs::ProcessState state);
-  /// The real-time settings in effect (exo::rt::describe()), reported in every status.
+  /// The real-time settings in effect (exo::rt::describe()), reported in every status with
+  /// " transport=<kind>" appended.
   void set_realtime_settings(const std::string& description);
+  /// What the statuses report as the settings: the description with " transport=<kind>".
+  [[nodiscard]] std::string reported_settings();
   [[nodiscard]] const PeerStatuses& peers() const noexcept { return peers_; }
   /// Status writers matched now (this process's own among them).
   [[nodiscard]] int status_writers_matched() const noexcept { return reader_.matched_count(); }
@@ -97,6 +106,7 @@ class NodePresence final : public PeerDirectory {
 
   std::string name_;
   const NodeCounters& counters_;
+  dds::TransportKind transport_;
   PeerStatuses peers_;
   dds::Writer<exo_msgs::ProcessStatus> writer_;
   dds::Reader<exo_msgs::ProcessStatus> reader_;

@@ -62,7 +62,7 @@ inline std::optional<std::string> exactly_one(const std::vector<SampleSource>& f
 }  // namespace detail
 
 /// Runs `stepper` as the reactive process `identity` until the matched plant ended.
-/// `describe(stepper)` says what it runs, for the ready line "<program>: ready on domain D: <what>
+/// `describe(stepper)` says what it runs, for the ready line "<program>: ready on domain D, transport T: <what>
 /// (<rt settings>)". Returns the exit code: 0; 3 if its peers did not match within
 /// --peer-timeout or more than one writer of its input (or reader of its output, for the plant's
 /// side) matched; 4 if the upstream writer was unmatched or the plant's statuses stopped
@@ -124,7 +124,7 @@ int run_reactive_node(const ReactiveNodeIdentity& identity, const NodeOptions& o
                                              pin_peers)) {
     return *failed;
   }
-  std::cout << identity.program << ": ready on domain " << participant.domain_id() << ": "
+  std::cout << identity.program << ": ready on " << participant.where() << ": "
             << describe(core.stepper()) << " (" << rt::describe(rt_report) << "); peer " << identity.upstream
             << " " << to_string(upstream) << ", plant participant " << to_string(plant) << "\n"
             << std::flush;

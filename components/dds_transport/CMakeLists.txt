@@ -1,7 +1,8 @@
 # The only library that includes Fast DDS (besides the process mains). Needs the generated types
 # (exo::idl, from idl/) and the QoS profiles file, whose source-tree path is the default.
 exo_component(dds_transport
-  SOURCES participant.cpp endpoint.cpp participant_scan.cpp abandoned_shared_memory.cpp
+  SOURCES participant.cpp endpoint.cpp participant_scan.cpp abandoned_shared_memory.cpp transport_choice.cpp
+          transport_qos.cpp
   PUBLIC_DEPS exo::idl exo::process_support fastrtps fastcdr
   PRIVATE_DEPS exo::shm_cleanup exo::realtime)
 target_compile_definitions(exo_dds_transport PRIVATE

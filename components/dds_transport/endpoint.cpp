@@ -1,4 +1,5 @@
 #include "dds_transport/endpoint.h"
+#include "dds_transport/transport_qos.h"
 #include "realtime/stop_signal.h"
 
 #include <algorithm>
@@ -130,6 +131,7 @@ WriterCore::WriterCore(DdsParticipant& participant, const std::string& topic_nam
   if (participant.publisher()->get_datawriter_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
     throw DdsSetupError("profile: no data_writer profile '" + options.profile + "' in " + participant.qos_file());
   }
+  apply_transport(qos, participant.transport());
   listener_ = new Listener();
   writer_ = participant.publisher()->create_datawriter(topic, qos, listener_, fdds::StatusMask::publication_matched());
   if (writer_ == nullptr) {
@@ -234,6 +236,7 @@ ReaderCore::ReaderCore(DdsParticipant& participant, const std::string& topic_nam
   if (participant.subscriber()->get_datareader_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
     throw DdsSetupError("profile: no data_reader profile '" + options.profile + "' in " + participant.qos_file());
   }
+  apply_transport(qos, participant.transport());
   listener_ = new Listener(sample, dispatch, context);
   const auto mask = fdds::StatusMask::data_available() << fdds::StatusMask::sample_lost()
                     << fdds::StatusMask::subscription_matched() << fdds::StatusMask::liveliness_changed();

@@ -20,6 +20,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "dds_transport/topics.h"
+#include "dds_transport/transport_qos.h"
 
 #ifndef EXO_QOS_DEFAULT_FILE
 #error "EXO_QOS_DEFAULT_FILE must be defined by the build (components/dds_transport/CMakeLists.txt)"
@@ -92,7 +93,10 @@ std::optional<std::string> unused_default_profiles_warning(const char* env_value
 const char* build_identity() noexcept { return EXO_BUILD_IDENTITY; }
 
 DdsParticipant::DdsParticipant(const ParticipantOptions& options)
-    : domain_id_(resolve_domain_id(options.domain_id)), qos_file_(resolve_qos_file(options.qos_file)) {
+    : domain_id_(resolve_domain_id(options.domain_id)),
+      qos_file_(resolve_qos_file(options.qos_file)),
+      transport_(options.transport),
+      discovery_server_(options.discovery_server) {
   if (!std::filesystem::is_regular_file(qos_file_)) {
     throw DdsSetupError("qos_file: no such file '" + qos_file_ + "'");
   }
@@ -115,11 +119,13 @@ DdsParticipant::DdsParticipant(const ParticipantOptions& options)
   if (!options.name.empty()) {
     qos.name(options.name);
   }
+  // On top of the profile: the transports, data-sharing and discovery the command line chose.
+  apply_transport(qos, transport_, discovery_server_);
   const std::string identity = build_identity();
   qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(identity.begin(), identity.end()));
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id_), qos, options.listener);
   if (participant_ == nullptr) {
-    throw DdsSetupError("domain_id: could not create a participant on domain " + std::to_string(domain_id_));
+    throw DdsSetupError("domain_id: could not create a participant on " + where());
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -145,6 +151,18 @@ DdsParticipant::~DdsParticipant() {
   // Fast DDS 2.9 often leaves lock-less port files behind even on a clean shutdown when peers
   // stop at slightly different times; the last process out removes what nobody uses any more.
   (void)shm::remove_stale_fastdds_files();
+}
+
+std::string DdsParticipant::where() const {
+  std::string text = "domain " + std::to_string(domain_id_) + ", transport " + to_string(transport_);
+  if (transport_ == TransportKind::shm) text += " (this host only)";
+  if (discovery_server_) text += ", discovery server " + to_string(*discovery_server_);
+  return text;
+}
+
+std::string DdsParticipant::unmatched_hint() const {
+  if (transport_ != TransportKind::shm) return "";
+  return "; with --transport shm only processes on this host can match (use auto or udp across hosts)";
 }
 
 fdds::Topic* DdsParticipant::topic(const std::string& name, detail::TypeFactory make_type) {

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "dds_transport/transport_choice.h"
+
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
 class DomainParticipantListener;
@@ -36,6 +38,8 @@ struct ParticipantOptions {
   std::string name;              ///< participant name seen by discovery tools, e.g. "plant"
   /// Told of every participant discovered on the domain (exo-doctor's scan); not owned.
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
+  TransportKind transport = TransportKind::automatic;  ///< --transport (docs/dds.md, "Transports")
+  std::optional<DiscoveryServer> discovery_server;     ///< --discovery-server: be a client of it
 
   [[nodiscard]] static ParticipantOptions named(std::string participant_name, std::optional<int> domain = std::nullopt) {
     ParticipantOptions options;
@@ -88,6 +92,13 @@ class DdsParticipant {
 
   [[nodiscard]] int domain_id() const noexcept { return domain_id_; }
   [[nodiscard]] const std::string& qos_file() const noexcept { return qos_file_; }
+  [[nodiscard]] TransportKind transport() const noexcept { return transport_; }
+  [[nodiscard]] const std::optional<DiscoveryServer>& discovery_server() const noexcept { return discovery_server_; }
+  /// For ready lines and errors: "domain 5, transport udp", with ", discovery server A:P" if a
+  /// client of one; `shm` adds " (this host only)".
+  [[nodiscard]] std::string where() const;
+  /// What to add to "peers did not match": with `shm`, that peers on another host never can; else "".
+  [[nodiscard]] std::string unmatched_hint() const;
 
   // For Writer/Reader (endpoint.h) and the participant scan; not needed by process code.
   [[nodiscard]] eprosima::fastdds::dds::DomainParticipant* native() const noexcept { return participant_; }
@@ -102,6 +113,8 @@ class DdsParticipant {
  private:
   int domain_id_;
   std::string qos_file_;
+  TransportKind transport_;
+  std::optional<DiscoveryServer> discovery_server_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

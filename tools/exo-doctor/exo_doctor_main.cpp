@@ -21,6 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "dds_node/node.h"
 #include "dds_transport/participant.h"
 #include "dds_transport/participant_scan.h"
 #include "doctor_checks.h"
@@ -95,13 +96,20 @@ int main(int argc, char** argv) {
   std::string qos_file;
   int listen_ms = 2000;
   bool no_scan = false;
+  exo::dds::TransportKind transport = exo::dds::TransportKind::automatic;
+  std::optional<exo::dds::DiscoveryServer> discovery_server;
   app.add_option("--domain", domain, "the DDS domain to check (default $EXO_DOMAIN_ID, else 0)")->check(CLI::Range(0, 232));
   app.add_option("--qos", qos_file, "QoS profiles file (default $EXO_QOS_FILE, the installed or the source copy)");
   app.add_option("--listen-ms", listen_ms, "how long to listen for participants on the domain")
       ->check(CLI::Range(100, 60000))
       ->capture_default_str();
   app.add_flag("--no-scan", no_scan, "do not join the domain (local checks only)");
-  CLI11_PARSE(app, argc, argv);
+  exo::add_transport_options(app, transport, discovery_server);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // "2: bad option", whatever CLI11's own code for it
+  }
 
   using namespace exo::doctor;
   std::vector<Finding> findings;
@@ -125,6 +133,8 @@ int main(int argc, char** argv) {
     if (!no_scan) {
       exo::dds::ParticipantOptions options = exo::dds::ParticipantOptions::named("exo-doctor", d);
       options.qos_file = qos_file;
+      options.transport = transport;
+      options.discovery_server = discovery_server;
       const auto scan = exo::dds::scan_participants(options, std::chrono::milliseconds(listen_ms));
       for (auto& f : judge_domain(d, scan, exo::dds::build_identity(), local_ipv4())) findings.push_back(std::move(f));
     }

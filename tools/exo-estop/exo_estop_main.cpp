@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "dds_node/node.h"
 #include "dds_transport/exo_types.h"
 #include "dds_transport/participant.h"
 #include "dds_transport/process_names.h"
@@ -50,6 +51,8 @@ int main(int argc, char** argv) {
   std::string reason;
   std::string qos_file;
   double timeout_s = 10.0;
+  exo::dds::TransportKind transport = exo::dds::TransportKind::automatic;
+  std::optional<exo::dds::DiscoveryServer> discovery_server;
   app.set_version_flag("--version", exo::dds::build_identity());  // compared by exo-launch's pre-flight
   app.add_option("action", action, "engage | reset")->required()->check(CLI::IsMember({"engage", "reset"}));
   app.add_option("--domain", domain, "DDS domain of the run")->required()->check(CLI::Range(0, 232));
@@ -58,6 +61,7 @@ int main(int argc, char** argv) {
   app.add_option("--timeout-s", timeout_s, "how long to wait for the plant's acknowledgement")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  exo::add_transport_options(app, transport, discovery_server);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -69,6 +73,8 @@ int main(int argc, char** argv) {
   try {
     exo::dds::ParticipantOptions participant_options = exo::dds::ParticipantOptions::named("estop", domain);
     participant_options.qos_file = qos_file;
+    participant_options.transport = transport;
+    participant_options.discovery_server = discovery_server;
     exo::dds::DdsParticipant participant(participant_options);
     PlantStatus plant;
     exo::dds::Reader<exo_msgs::ProcessStatus> statuses(
@@ -89,7 +95,7 @@ int main(int argc, char** argv) {
       return exo::exit_codes::io_error;
     }
     const exo_msgs::EStopRequest& request = *sent;
-    std::cout << fmt::format("exo-estop: {} sent on domain {}{}\n", action, domain,
+    std::cout << fmt::format("exo-estop: {} sent on {}{}\n", action, participant.where(),
                              reason.empty() ? std::string() : " (" + reason + ")")
               << std::flush;
 

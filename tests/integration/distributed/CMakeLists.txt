@@ -75,6 +75,10 @@ exo_distributed_test(second_system 90
 exo_distributed_test(doctor 60
   ${dist_dir}/doctor_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 100)  # shares concurrent_domains' range (RESOURCE_LOCK)
 
+# --transport udp on every process: lockstep still equals exo-sim, and no /dev/shm file is used.
+exo_distributed_test(transport_udp 90
+  ${dist_dir}/transport_udp_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/scenarios/nominal.yaml 20)  # shares lockstep_noise's range (RESOURCE_LOCK)
+
 # The tests' view of /dev/shm (lib.sh): components/shm_cleanup's rules, next to exo-plant & co.
 add_executable(exo-shm-files exo_shm_files.cpp)
 target_link_libraries(exo-shm-files PRIVATE exo::shm_cleanup CLI11::CLI11 exo::warnings)

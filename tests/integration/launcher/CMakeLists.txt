@@ -19,7 +19,8 @@ set(exo_launcher_cases
   KilledLauncherTakesItsChildrenDown=pdeathsig
   RunEndsWhenTheTerminalProcessExits=terminal
   LeftoverDescendantsAreStoppedAtTheEnd=leftovers
-  StaleFastDdsShmFilesOfTheRunAreRemoved=shm)
+  StaleFastDdsShmFilesOfTheRunAreRemoved=shm
+  TransportAndDiscoveryServerReachTheExoPrograms=transport)
 
 foreach(entry IN LISTS exo_launcher_cases)
   string(REPLACE "=" ";" pair "${entry}")

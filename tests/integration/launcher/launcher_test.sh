@@ -286,6 +286,46 @@ case "$CASE" in
     expect_line "$WORK/err" "processes[0].command: '$WORK/nonexistent/exo-plant' does not exist"
     ;;
 
+  transport)
+    # transport / discovery_server: the options reach the exo programs (and only those), the
+    # server (a stand-in fastdds) starts first and is stopped once the others have exited.
+    mkdir -p "$WORK/bin"
+    for exe in exo-plant exo-observer; do
+      printf '#!/bin/sh\necho "%s $*"\n' "$exe" >"$WORK/bin/$exe"
+      chmod +x "$WORK/bin/$exe"
+    done
+    printf '#!/bin/sh\ntrap "echo server got SIGINT; exit 0" INT\necho "server $* %s"\nwhile :; do sleep 0.05; done\n' \
+      "$MARKER" >"$WORK/bin/fastdds"
+    chmod +x "$WORK/bin/fastdds"
+    cat >"$WORK/transport.yaml" <<EOF
+name: transport
+transport: udp
+discovery_server: {port: 14999, command: $WORK/bin/fastdds}
+processes:
+  - {name: plant, command: $WORK/bin/exo-plant, args: ["s.yaml"]}
+  - {name: observer, command: $WORK/bin/exo-observer, args: ["s.yaml"], transport: auto, start_delay_s: 0.3}
+  - {name: other, command: /bin/sh, args: ["-c", "echo other \$*", "x"]}
+EOF
+    run_launch "$WORK/transport.yaml" --dry-run
+    expect_rc 0 "$RC"
+    expect_line "$WORK/out" "  discovery_server: host local, service, required, starts at +0 s"
+    expect_line "$WORK/out" "    $WORK/bin/fastdds discovery -i 0 -l 127.0.0.1 -p 14999"
+    run_launch "$WORK/transport.yaml"
+    expect_rc 0 "$RC"
+    expect_line "$WORK/out" "] server discovery -i 0 -l 127.0.0.1 -p 14999"
+    expect_line "$WORK/out" "] exo-plant s.yaml --transport udp --discovery-server 127.0.0.1:14999"
+    expect_line "$WORK/out" "] exo-observer s.yaml --transport auto --discovery-server 127.0.0.1:14999"
+    expect_line "$WORK/out" "] other"
+    expect_no_line "$WORK/out" "--transport udp --discovery-server 127.0.0.1:14999 x"
+    expect_line "$WORK/out" "server got SIGINT"
+    # Started first, stopped last: its start is the first, its SIGINT comes after the observer ended.
+    grep -m1 "started " "$WORK/out" | grep -qF "started discovery_server" || fail "the server was not started first"
+    [ "$(grep -n "sent SIGINT to discovery_server" "$WORK/out" | cut -d: -f1)" -gt \
+      "$(grep -n "exo-observer s.yaml" "$WORK/out" | cut -d: -f1)" ] || fail "the server was stopped before the others ended"
+    grep -qE "discovery_server +[0-9]+ +exit 0 .* ok" "$WORK/out" || fail "the server's outcome is not 'exit 0 ok'"
+    expect_no_orphans 1000
+    ;;
+
   pdeathsig)
     start_launch "$HERE/pdeathsig.yaml" --set "marker=$MARKER"
     wait_ready 2

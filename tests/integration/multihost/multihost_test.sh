@@ -13,6 +13,8 @@
 #   - exo-launch SIGKILLed mid-run: no exo process is left in any namespace within 5 s
 #     (ssh dies by PDEATHSIG, sshd closes the session, the remote wrapper sends SIGTERM and, 2 s
 #     later, SIGKILL: docs/launch.md, "Remote hosts");
+#   - multicast blocked in every namespace (iptables): without a discovery server the start rule
+#     gives up (exit 3); with `discovery_server` on b and `transport: udp`, lockstep = exo-sim;
 #   - no process left in the namespaces after each run; the namespaces, the bridge, the sshds,
 #     the temp files and this test's /dev/shm files are removed at the end, also on failure.
 # Exits 77 (skipped) only where network namespaces or sshd are not available (not root, no ip,
@@ -24,7 +26,7 @@ skip() {
   exit 77
 }
 [ "$(id -u)" -eq 0 ] || skip "network namespaces need root"
-for tool in ip nsenter ssh ssh-keygen setsid; do
+for tool in ip nsenter ssh ssh-keygen setsid iptables fastdds; do
   command -v "$tool" > /dev/null || skip "'$tool' is not installed"
 done
 SSHD=/usr/sbin/sshd
@@ -368,6 +370,56 @@ if [ -n "$left" ]; then
 fi
 log "/dev/shm after the killed run: $(echo -n "$left" | grep -c . || true) lock-less port file(s) left (removed at the end)"
 
+# --- multicast blocked: discovery only through a Discovery Server -------------------------------
+# Every namespace drops multicast both ways, as a network that carries none: the processes'
+# SIMPLE discovery (multicast 239.255.0.1) finds no one and each start rule gives up (exit 3);
+# with `discovery_server` (fastdds discovery on b, started over ssh before the processes and
+# stopped after them) and `transport: udp` added to the launch file, the run is exo-sim's again.
+for x in a b c; do
+  for chain in OUTPUT INPUT; do
+    in_ns "$x" iptables -A "$chain" -d 224.0.0.0/4 -j DROP 2> "$WORK/iptables.log" ||
+      fail "cannot block multicast in namespace $x: $(cat "$WORK/iptables.log")"
+  done
+done
+"$BIN/exo-sim" "$scenario" --print-scenario --duration 2 > "$WORK/short-ls.yaml" 2> "$WORK/short-ls.log" ||
+  fail "cannot shorten $scenario: $(cat "$WORK/short-ls.log")"
+run_sim "$WORK/short-ls.yaml" "$WORK/sim-ds"
+t0=$SECONDS
+launch no-server --set "scenario=$WORK/short-ls.yaml" --set mode=lockstep --set "run_folder=$WORK/no-server-run" \
+  --set peer_timeout=2
+[ "$RC_LAUNCH" -ne 0 ] || { show no-server; fail "with multicast blocked and no discovery server the run succeeded"; }
+grep -Eq "exo-(plant|observer|controller|monitor): error: .*(did not match|did not come up) within 2 s" \
+  "$WORK/no-server.all" || { show no-server; fail "no start-rule error with multicast blocked"; }
+grep -Eq "^\[exo-launch\] (plant|observer|controller|monitor)  *[0-9]*  exit 3 " "$WORK/no-server.out" ||
+  { show no-server; fail "no process exited 3 with multicast blocked"; }
+! grep -q "exo-plant: running" "$WORK/no-server.all" || fail "the plant ran with multicast blocked and no server"
+expect_no_exo_left "the run without a discovery server"
+log "multicast blocked, no discovery server: $(grep -Em1 "error: .*(did not match|did not come up) within" "$WORK/no-server.all") ($((SECONDS - t0)) s)"
+
+ds_port=11811
+{ cat "$LAUNCH_FILE"; printf 'transport: udp\ndiscovery_server: {host: b, port: %s}\n' "$ds_port"; } > "$WORK/ds.yaml"
+t0=$SECONDS
+RC_LAUNCH=0
+in_ns a "$BIN/exo-launch" "$WORK/ds.yaml" --color never "${SETS[@]}" --set "scenario=$WORK/short-ls.yaml" \
+  --set mode=lockstep --set "run_folder=$WORK/ds-run" > "$WORK/ds.out" 2> "$WORK/ds.err" || RC_LAUNCH=$?
+cat "$WORK/ds.out" "$WORK/ds.err" > "$WORK/ds.all"
+[ "$RC_LAUNCH" -eq 0 ] || { show ds; drop_counters; fail "the run through the discovery server exited $RC_LAUNCH"; }
+expect_run_folder "$WORK/ds-run"
+same_as_sim "$WORK/sim-ds" "$WORK/ds-run"
+grep -q "^\[exo-launch\] started discovery_server " "$WORK/ds.out" || { show ds; fail "the discovery server was not started"; }
+grep -q "^\[discovery_server *\] .*Server is running" "$WORK/ds.all" || { show ds; fail "fastdds discovery did not run on b"; }
+for p in observer controller; do
+  grep -q "exo-$p: ready on domain $d, transport udp, discovery server ${ADDRESS[b]}:$ds_port" "$WORK/ds.all" ||
+    { show ds; fail "exo-$p's ready line does not name udp and the discovery server"; }
+done
+grep -q "^\[exo-launch\] discovery_server  *[0-9]*  exit 0 .* ok$" "$WORK/ds.out" ||
+  { show ds; fail "the discovery server did not end cleanly at the launcher's SIGINT"; }
+# Stopped after the others: its SIGINT is the launcher's last stop signal, sent to it alone.
+[ "$(grep "sent SIGINT to" "$WORK/ds.out" | tail -1 | sed 's/.*sent SIGINT to \([^ ]*\).*/\1/')" = discovery_server ] ||
+  { show ds; fail "the discovery server was not stopped after the processes"; }
+expect_no_exo_left "the run through the discovery server"
+log "multicast blocked, discovery server on b (${ADDRESS[b]}:$ds_port), transport udp: series.csv, chattering files and metrics equal exo-sim's ($(wc -l < "$WORK/sim-ds/series.csv") lines, $((SECONDS - t0)) s)"
+
 # --- teardown, checked ---------------------------------------------------------------------------
 namespaces=("${NAMESPACES[@]}")
 bridge=$BRIDGE
@@ -377,4 +429,4 @@ for ns in "${namespaces[@]}"; do
 done
 ! ip link show "$bridge" > /dev/null 2>&1 || fail "bridge $bridge is still there"
 log "namespaces, bridge and sshds removed; the work folder and /dev/shm files go with lib.sh's cleanup"
-echo "multihost: dry run, lockstep = exo-sim, real time, remote stop sequence, refused key, other build, launcher SIGKILL (${gone_s} s): all passed"
+echo "multihost: dry run, lockstep = exo-sim, real time, remote stop sequence, refused key, other build, launcher SIGKILL (${gone_s} s), discovery server without multicast: all passed"

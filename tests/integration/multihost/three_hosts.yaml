@@ -7,6 +7,7 @@ variables:
   domain_id: 0
   mode: lockstep
   fifo_priority: 0   # SCHED_FIFO of the plant, the observer and the controller (0: normal scheduling)
+  peer_timeout: 30   # seconds each process waits for its peers at start
   run_folder: ""
   address_b: 192.168.1.11
   address_c: 192.168.1.12
@@ -36,19 +37,19 @@ hosts:
 processes:
   - name: plant
     command: ${build_dir}/exo-plant
-    args: ["${scenario}", "--domain", "${domain_id}", "--mode", "${mode}", "--fifo-priority", "${fifo_priority}"]
+    args: ["${scenario}", "--domain", "${domain_id}", "--mode", "${mode}", "--fifo-priority", "${fifo_priority}", "--peer-timeout", "${peer_timeout}"]
   - name: observer
     host: b
     command: exo-observer
-    args: ["${scenario}", "--domain", "${domain_id}", "--mode", "${mode}", "--fifo-priority", "${fifo_priority}"]
+    args: ["${scenario}", "--domain", "${domain_id}", "--mode", "${mode}", "--fifo-priority", "${fifo_priority}", "--peer-timeout", "${peer_timeout}"]
   - name: controller
     host: b
     command: exo-controller
-    args: ["${scenario}", "--domain", "${domain_id}", "--mode", "${mode}", "--fifo-priority", "${fifo_priority}"]
+    args: ["${scenario}", "--domain", "${domain_id}", "--mode", "${mode}", "--fifo-priority", "${fifo_priority}", "--peer-timeout", "${peer_timeout}"]
   - name: monitor
     host: c
     command: exo-monitor
-    args: ["${scenario}", "--domain", "${domain_id}", "--mode", "${mode}", "--output", "${run_folder}"]
+    args: ["${scenario}", "--domain", "${domain_id}", "--mode", "${mode}", "--output", "${run_folder}", "--peer-timeout", "${peer_timeout}"]
     role: terminal
 shutdown:
   grace_period_s: 5
