@@ -406,13 +406,13 @@ cat "$WORK/ds.out" "$WORK/ds.err" > "$WORK/ds.all"
 [ "$RC_LAUNCH" -eq 0 ] || { show ds; drop_counters; fail "the run through the discovery server exited $RC_LAUNCH"; }
 expect_run_folder "$WORK/ds-run"
 same_as_sim "$WORK/sim-ds" "$WORK/ds-run"
-grep -q "^\[exo-launch\] started discovery_server " "$WORK/ds.out" || { show ds; fail "the discovery server was not started"; }
+grep -q "^\[exo-launch *\] started discovery_server " "$WORK/ds.out" || { show ds; fail "the discovery server was not started"; }
 grep -q "^\[discovery_server *\] .*Server is running" "$WORK/ds.all" || { show ds; fail "fastdds discovery did not run on b"; }
 for p in observer controller; do
   grep -q "exo-$p: ready on domain $d, transport udp, discovery server ${ADDRESS[b]}:$ds_port" "$WORK/ds.all" ||
     { show ds; fail "exo-$p's ready line does not name udp and the discovery server"; }
 done
-grep -q "^\[exo-launch\] discovery_server  *[0-9]*  exit 0 .* ok$" "$WORK/ds.out" ||
+grep -q "^\[exo-launch *\] discovery_server  *[0-9]*  exit 0 .* ok$" "$WORK/ds.out" ||
   { show ds; fail "the discovery server did not end cleanly at the launcher's SIGINT"; }
 # Stopped after the others: its SIGINT is the launcher's last stop signal, sent to it alone.
 [ "$(grep "sent SIGINT to" "$WORK/ds.out" | tail -1 | sed 's/.*sent SIGINT to \([^ ]*\).*/\1/')" = discovery_server ] ||
