@@ -122,8 +122,10 @@ void NodePresence::set_state(exo_msgs::ProcessState state) {
 }
 
 void NodePresence::set_realtime_settings(const std::string& description_without_transport) {
-  // The status carries the transport beside the real-time settings: the monitor's summary lists both.
-  const std::string description = description_without_transport + " transport=" + dds::to_string(transport_);
+  // The status carries the transport beside the real-time settings (the monitor's summary lists
+  // both); a long CPU list is what gets cut to fit the 63 characters, never the transport.
+  const std::string suffix = std::string{" transport="} + dds::to_string(transport_);
+  const std::string description = description_without_transport.substr(0, 63 - suffix.size()) + suffix;
   {
     std::lock_guard lock(publish_mutex_);
     realtime_settings_.fill('\0');
