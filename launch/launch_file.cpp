@@ -683,7 +683,7 @@ LaunchPlan parse_launch_file(const std::string& yaml_text, const std::string& or
       reader.fail(node, "discovery_server",
                   fmt::format("'{}' is the discovery server's process name, and a process uses it", server->name));
     }
-    plan.discovery_server = server->args[4] + ":" + server->args[6];
+    plan.discovery_server = server->args[4] + ":" + server->args[6];  // -l ADDRESS -p PORT
   }
   for (ProcessSpec& spec : plan.processes) {
     add_dds_options(reader, plan, spec);
