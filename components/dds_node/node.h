@@ -42,6 +42,8 @@ struct NodeOptions {
   /// --device, else the scenario's distributed.device; load_node_scenario() sets it to the device
   /// in effect, whose partition every endpoint of the process is in (participant_options).
   std::optional<std::string> device;
+  dds::TransportKind transport = dds::TransportKind::automatic;  ///< --transport auto|shm|udp
+  std::optional<dds::DiscoveryServer> discovery_server;           ///< --discovery-server ADDRESS:PORT
 };
 
 /// Adds the shared options to a CLI11 app (the real-time ones through rt::add_realtime_options).
@@ -49,6 +51,10 @@ void add_node_options(CLI::App& app, NodeOptions& options);
 /// Loads the scenario, applies --mode and --device, and records the device in effect in
 /// options.device. Throws ScenarioError / std::invalid_argument naming what is wrong.
 Scenario load_node_scenario(NodeOptions& options);
+/// Adds --transport and --discovery-server (also for the tools that make a participant: exo-estop,
+/// exo-doctor). A bad value is a parse error naming the option (exit 2).
+void add_transport_options(CLI::App& app, dds::TransportKind& transport,
+                           std::optional<dds::DiscoveryServer>& discovery_server);
 [[nodiscard]] inline const rt::RealtimeOptions& realtime_options(const NodeOptions& options) noexcept {
   return options.realtime;
 }
@@ -75,8 +81,11 @@ class NodePresence final : public PeerDirectory {
   NodePresence& operator=(const NodePresence&) = delete;
 
   void set_state(exo_msgs::ProcessState state);
-  /// The real-time settings in effect (exo::rt::describe()), reported in every status.
+  /// The real-time settings in effect (exo::rt::describe()), reported in every status with
+  /// " transport=<kind>" appended.
   void set_realtime_settings(const std::string& description);
+  /// What the statuses report as the settings: the description with " transport=<kind>".
+  [[nodiscard]] std::string reported_settings();
   [[nodiscard]] const PeerStatuses& peers() const noexcept { return peers_; }
   /// The device and domain of its participant, for the lines that name them.
   [[nodiscard]] const std::string& device() const noexcept { return device_; }
@@ -109,6 +118,7 @@ class NodePresence final : public PeerDirectory {
   std::string device_;
   int domain_id_;
   const NodeCounters& counters_;
+  dds::TransportKind transport_;
   PeerStatuses peers_;
   dds::Writer<exo_msgs::ProcessStatus> writer_;
   dds::Reader<exo_msgs::ProcessStatus> reader_;

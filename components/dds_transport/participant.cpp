@@ -22,6 +22,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "dds_transport/topics.h"
+#include "dds_transport/transport_qos.h"
 
 #ifndef EXO_QOS_DEFAULT_FILE
 #error "EXO_QOS_DEFAULT_FILE must be defined by the build (components/dds_transport/CMakeLists.txt)"
@@ -96,7 +97,9 @@ const char* build_identity() noexcept { return EXO_BUILD_IDENTITY; }
 DdsParticipant::DdsParticipant(const ParticipantOptions& options)
     : domain_id_(resolve_domain_id(options.domain_id)),
       qos_file_(resolve_qos_file(options.qos_file)),
-      device_(options.device) {
+      device_(options.device),
+      transport_(options.transport),
+      discovery_server_(options.discovery_server) {
   // Fast DDS matches partition names as fnmatch patterns: a wildcard would join other devices'
   // partitions. The processes check the full rule (scenario.h, device_name_problem) first.
   if (device_.empty() || device_.find_first_of("*?[]\\") != std::string::npos) {
@@ -126,11 +129,13 @@ DdsParticipant::DdsParticipant(const ParticipantOptions& options)
   }
   // Propagated in discovery, so a tool on the domain can tell the devices' participants apart.
   qos.properties().properties().emplace_back(device_property, device_, true);
+  // On top of the profile: the transports, data-sharing and discovery the command line chose.
+  apply_transport(qos, transport_, discovery_server_);
   const std::string identity = build_identity();
   qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(identity.begin(), identity.end()));
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id_), qos, options.listener);
   if (participant_ == nullptr) {
-    throw DdsSetupError("domain_id: could not create a participant on domain " + std::to_string(domain_id_));
+    throw DdsSetupError("domain_id: could not create a participant on " + where());
   }
   const std::string partition = device_partition(device_);
   fdds::PublisherQos publisher_qos = participant_->get_default_publisher_qos();
@@ -161,6 +166,18 @@ DdsParticipant::~DdsParticipant() {
   // Fast DDS 2.9 often leaves lock-less port files behind even on a clean shutdown when peers
   // stop at slightly different times; the last process out removes what nobody uses any more.
   (void)shm::remove_stale_fastdds_files();
+}
+
+std::string DdsParticipant::where() const {
+  std::string text = "domain " + std::to_string(domain_id_) + ", transport " + to_string(transport_);
+  if (transport_ == TransportKind::shm) text += " (this host only)";
+  if (discovery_server_) text += ", discovery server " + to_string(*discovery_server_);
+  return text;
+}
+
+std::string DdsParticipant::unmatched_hint() const {
+  if (transport_ != TransportKind::shm) return "";
+  return "; with --transport shm only processes on this host can match (use auto or udp across hosts)";
 }
 
 fdds::Topic* DdsParticipant::topic(const std::string& name, detail::TypeFactory make_type) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "dds_transport/topics.h"
+#include "dds_transport/transport_choice.h"
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
@@ -41,6 +42,8 @@ struct ParticipantOptions {
   std::string device = default_device;
   /// Told of every participant discovered on the domain (exo-doctor's scan); not owned.
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
+  TransportKind transport = TransportKind::automatic;  ///< --transport (docs/dds.md, "Transports")
+  std::optional<DiscoveryServer> discovery_server;     ///< --discovery-server: be a client of it
 
   [[nodiscard]] static ParticipantOptions named(std::string participant_name, std::optional<int> domain = std::nullopt) {
     ParticipantOptions options;
@@ -94,6 +97,13 @@ class DdsParticipant {
   [[nodiscard]] int domain_id() const noexcept { return domain_id_; }
   [[nodiscard]] const std::string& qos_file() const noexcept { return qos_file_; }
   [[nodiscard]] const std::string& device() const noexcept { return device_; }
+  [[nodiscard]] TransportKind transport() const noexcept { return transport_; }
+  [[nodiscard]] const std::optional<DiscoveryServer>& discovery_server() const noexcept { return discovery_server_; }
+  /// For ready lines and errors: "domain 5, transport udp", with ", discovery server A:P" if a
+  /// client of one; `shm` adds " (this host only)".
+  [[nodiscard]] std::string where() const;
+  /// What to add to "peers did not match": with `shm`, that peers on another host never can; else "".
+  [[nodiscard]] std::string unmatched_hint() const;
 
   // For Writer/Reader (endpoint.h) and the participant scan; not needed by process code.
   [[nodiscard]] eprosima::fastdds::dds::DomainParticipant* native() const noexcept { return participant_; }
@@ -109,6 +119,8 @@ class DdsParticipant {
   int domain_id_;
   std::string qos_file_;
   std::string device_;
+  TransportKind transport_;
+  std::optional<DiscoveryServer> discovery_server_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "dds_node/node.h"
 #include "dds_transport/exo_types.h"
 #include "dds_transport/participant.h"
 #include "dds_transport/process_names.h"
@@ -53,6 +54,8 @@ int main(int argc, char** argv) {
   std::string qos_file;
   std::string device = exo::dds::default_device;
   double timeout_s = 10.0;
+  exo::dds::TransportKind transport = exo::dds::TransportKind::automatic;
+  std::optional<exo::dds::DiscoveryServer> discovery_server;
   app.set_version_flag("--version", exo::dds::build_identity());  // compared by exo-launch's pre-flight
   app.add_option("action", action, "engage | reset")->required()->check(CLI::IsMember({"engage", "reset"}));
   app.add_option("--domain", domain, "DDS domain of the run")->required()->check(CLI::Range(0, 232));
@@ -63,6 +66,7 @@ int main(int argc, char** argv) {
   app.add_option("--timeout-s", timeout_s, "how long to wait for the plant's acknowledgement")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  exo::add_transport_options(app, transport, discovery_server);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -79,6 +83,8 @@ int main(int argc, char** argv) {
     exo::dds::ParticipantOptions participant_options = exo::dds::ParticipantOptions::named("estop", domain);
     participant_options.qos_file = qos_file;
     participant_options.device = device;
+    participant_options.transport = transport;
+    participant_options.discovery_server = discovery_server;
     exo::dds::DdsParticipant participant(participant_options);
     PlantStatus plant;
     exo::dds::Reader<exo_msgs::ProcessStatus> statuses(
@@ -99,7 +105,7 @@ int main(int argc, char** argv) {
       return exo::exit_codes::io_error;
     }
     const exo_msgs::EStopRequest& request = *sent;
-    std::cout << fmt::format("exo-estop: {} sent to device '{}' on domain {}{}\n", action, device, domain,
+    std::cout << fmt::format("exo-estop: {} sent to device '{}' on {}{}\n", action, device, participant.where(),
                              reason.empty() ? std::string() : " (" + reason + ")")
               << std::flush;
 
