@@ -6,7 +6,8 @@
 // samples (and says which) but never delays the control path. It logs only the plant's
 // sample-log writer it matched at start (any other writer's batches are refused and counted) and
 // trusts only that participant's statuses; a plant whose statuses stay away
-// plant_status_silence_limit is lost: exit 4, the run folder written with what came.
+// plant_status_silence_limit is lost at once if it is dead on this host, else waited for up to
+// --reconnect-timeout (a network outage); once lost: exit 4, the run folder written with what came.
 #include <atomic>
 #include <iostream>
 #include <optional>
@@ -54,6 +55,8 @@ int main(int argc, char** argv) {
     const bool lockstep = scenario.distributed.mode == exo::RunMode::lockstep;
     exo::MonitorSettings settings;
     settings.mode = lockstep ? "lockstep" : "realtime";
+    settings.reconnect_timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(options.reconnect_timeout_s));
     settings.drain = std::chrono::duration_cast<std::chrono::nanoseconds>(
         std::chrono::duration<double>(drain_s >= 0.0 ? drain_s : lockstep ? 10.0 : 2.0));
     const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
@@ -92,6 +95,7 @@ int main(int argc, char** argv) {
       return exo::exit_codes::peers_missing;
     }
     core.accept_from(plant);
+    core.set_own_participant(presence.own_participant());
     presence.trust("plant", plant);
     // A second monitor would hold a lockstep run (the plant's log is lossless to every reader):
     // refused like a second control process, before it reports RUNNING. A plant logs only once

@@ -74,6 +74,7 @@ MonitorCore::MonitorCore(const Scenario& scenario, const MonitorSettings& settin
       reference_(scenario.reference) {
   write_file_atomically(folder / "scenario.yaml", scenario_to_yaml(scenario));
   state_.to_log.reserve(exo_msgs::SAMPLE_LOG_BATCH_CAPACITY);
+  state_.plant_reconnect = PeerReconnect(settings.reconnect_timeout.count());
 }
 
 void MonitorCore::start(Clock::time_point now) noexcept {
@@ -209,9 +210,14 @@ RunEnd MonitorCore::end_of_run(Clock::time_point now, const PeerDirectory& peers
     const auto steady_ns = [](Clock::time_point t) {
       return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
     };
-    const std::int64_t silence_ns =
-        status_silence_ns(peers, "plant", steady_ns(s.listening_since), steady_ns(now));
-    if (!plant_statuses_lost(silence_ns)) return RunEnd::running;
+    const std::int64_t now_ns = steady_ns(now);
+    const std::int64_t silence_ns = status_silence_ns(peers, "plant", steady_ns(s.listening_since), now_ns);
+    const bool silent = plant_statuses_lost(silence_ns);
+    const auto plant = silent || s.plant_reconnect.waiting() ? peers.latest("plant") : std::nullopt;
+    const bool dead = plant && settings_.pid_exists != nullptr &&
+                      dead_on_this_host(gate_.peer(), own_, plant->pid(), settings_.pid_exists);
+    s.plant_event = s.plant_reconnect.update(silent, !silent, dead, now_ns - silence_ns, now_ns);
+    if (s.plant_event != ReconnectEvent::dead && s.plant_event != ReconnectEvent::timed_out) return RunEnd::running;
     s.plant_silence_ns = silence_ns;
     try {
       s.sequencer.finish(expected_);  // what the plant never sent is not_received, to the scenario's end

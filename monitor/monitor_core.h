@@ -25,6 +25,7 @@
 #include "metrics/latency_histogram.h"
 #include "process_support/node_counters.h"
 #include "process_support/peer_gate.h"
+#include "process_support/peer_reconnect.h"
 #include "process_support/peer_statuses.h"
 #include "process_support/transport.h"
 #include "run_output/run_output.h"
@@ -43,6 +44,11 @@ struct MonitorSettings {
   std::chrono::nanoseconds drain{std::chrono::seconds(2)};
   std::chrono::nanoseconds live_period{std::chrono::seconds(1)};  ///< between live lines
   std::string mode = "lockstep";                                   ///< "lockstep" or "realtime"
+  /// How long a plant whose statuses stayed away, and which is not dead on this host, is waited
+  /// for (--reconnect-timeout; PeerReconnect). 0: lost at once, as soon as the silence limit passed.
+  std::chrono::nanoseconds reconnect_timeout{0};
+  /// Whether a process of a pid exists on this host (a fake in tests).
+  bool (*pid_exists)(std::int64_t) noexcept = process_exists;
 };
 
 enum class MonitorStatus {
@@ -89,6 +95,8 @@ struct MonitorState {
   Clock::time_point listening_since{};
   std::optional<Clock::time_point> last_check;  ///< the previous end_of_run()
   std::int64_t plant_silence_ns = 0;  ///< how long its statuses had stayed away when it was counted lost
+  PeerReconnect plant_reconnect{0};   ///< the wait for a plant whose statuses stayed away
+  ReconnectEvent plant_event = ReconnectEvent::none;  ///< what the newest end_of_run() decided of it
   RunEnd end = RunEnd::running;
   bool interrupted = false;  ///< stopped, or the plant ran fewer samples than the scenario has
 };
@@ -109,6 +117,8 @@ class MonitorCore {
 
   /// The plant's sample-log writer matched at start: from then on only its batches are logged.
   void accept_from(const SampleSource& plant_log_writer) noexcept { gate_.accept_from(plant_log_writer); }
+  /// This process's own participant: a plant on its host whose pid is gone is dead, never waited for.
+  void set_own_participant(const SampleSource& own) noexcept { own_ = own; }
   /// The first writer whose batches were refused, once there was one (for the one warning).
   [[nodiscard]] const SampleSource* first_foreign() const noexcept { return gate_.first_foreign(); }
 
@@ -129,6 +139,9 @@ class MonitorCore {
   /// monitor itself runs: after its own stall the count starts again). Once over, the missing
   /// tail is accounted as a gap (not_received, up to the scenario's end for a lost plant) and it
   /// stays over. Only statuses from the plant's own participant count (PeerDirectory as trusted).
+  /// A plant whose statuses stayed away is lost at once if it is dead on this host (its pid gone),
+  /// else waited for up to settings.reconnect_timeout: state().plant_event says lost / back /
+  /// dead / timed_out at the poll that decided it, and the run goes on if it came back.
   RunEnd end_of_run(Clock::time_point now, const PeerDirectory& peers, bool stop_requested) noexcept;
 
   /// Whether every peer (plant, observer, controller) reported FINISHED or FAILED: their counters are final.
@@ -158,6 +171,7 @@ class MonitorCore {
   std::filesystem::path folder_;
   NodeCounters& counters_;
   PeerGate gate_;
+  SampleSource own_;
   std::uint64_t expected_;
   RunCsvWriter csv_;
   RunMetrics metrics_;

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "process_support/exit_codes.h"
 #include "process_support/peer_statuses.h"
 #include "realtime/stop_signal.h"
@@ -32,6 +34,22 @@ bool log_pending(const MonitorRun& run, std::vector<SourcedBatch>& batches, bool
   return true;
 }
 
+/// The one line when the plant is lost and is waited for, and the one when it is back.
+void report_plant_event(const MonitorCore& core, const SampleSource& plant, std::ostream& err) {
+  const MonitorState& s = core.state();
+  if (s.plant_event == ReconnectEvent::lost) {
+    err << "exo-monitor: warning: lost the plant (no status for "
+        << std::chrono::milliseconds(plant_status_silence_limit).count() << " ms): waiting up to "
+        << fmt::format("{:.1f}", static_cast<double>(s.plant_reconnect.timeout_ns()) * 1e-9) << " s for it ("
+        << to_string(plant) << ") to come back\n"
+        << std::flush;
+  } else if (s.plant_event == ReconnectEvent::back) {
+    err << "exo-monitor: the plant is back (the same participant " << to_string(plant) << ") after an outage of "
+        << fmt::format("{:.1f}", static_cast<double>(s.plant_reconnect.outage_ns()) * 1e-9) << " s\n"
+        << std::flush;
+  }
+}
+
 }  // namespace
 
 int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
@@ -53,7 +71,9 @@ int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
     if (run.hooks != nullptr) run.hooks->poll(run.peers);
     const auto now = std::chrono::steady_clock::now();
     core.live_line(now, out);
-    if (core.end_of_run(now, run.peers, rt::stop_requested()) != RunEnd::running) break;
+    const RunEnd end = core.end_of_run(now, run.peers, rt::stop_requested());
+    report_plant_event(core, run.plant, err);
+    if (end != RunEnd::running) break;
     (void)rt::wait_for_stop(std::chrono::milliseconds(2));  // a poll period: stop is read above
   }
   const bool logging_stopped = run.logging_stopped.load();
@@ -68,7 +88,13 @@ int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
   if (plant_lost) {
     err << "exo-monitor: error: peer lost: no status from the matched plant for "
         << core.state().plant_silence_ns / 1'000'000 << " ms (limit "
-        << std::chrono::milliseconds(plant_status_silence_limit).count() << " ms); "
+        << std::chrono::milliseconds(plant_status_silence_limit).count() << " ms)"
+        << (core.state().plant_event == ReconnectEvent::dead ? std::string("; the plant (on this host) no longer exists")
+            : core.state().plant_reconnect.timeout_ns() > 0
+                ? fmt::format("; it did not come back within {:.1f} s (--reconnect-timeout)",
+                              static_cast<double>(core.state().plant_reconnect.waited_ns(0)) * 1e-9)
+                : std::string())
+        << "; "
         << core.state().sequencer.next_seq() << " of " << core.expected_samples()
         << " samples had come, the rest are counted lost\n"
         << std::flush;

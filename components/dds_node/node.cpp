@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <stdexcept>
@@ -9,9 +10,11 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 
 #include "dds_transport/participant.h"
 #include "process_support/exit_codes.h"
+#include "process_support/peer_reconnect.h"
 #include "realtime/clock.h"
 #include "realtime/stop_signal.h"
 #include "scenario/scenario_loader.h"
@@ -29,6 +32,10 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
   app.add_option("--peer-timeout", o.peer_timeout_s, "seconds to wait for the other processes at start")
       ->check(CLI::PositiveNumber);
   rt::add_realtime_options(app, o.realtime);
+  app.add_option("--reconnect-timeout", o.reconnect_timeout_s,
+                 "seconds to wait for a peer that went away and is not dead on this host (a network outage) "
+                 "before ending as peer lost; 0: do not wait")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--no-monitor", o.no_monitor, "run without exo-monitor: do not wait for it (give it to every process)");
 }
 
@@ -75,6 +82,8 @@ NodePresence::NodePresence(dds::DdsParticipant& participant, std::string name, c
       reader_(participant, dds::profile::status_reader,
               [this](const exo_msgs::ProcessStatus& s, const SampleSource& source) { peers_.update(s, source); }) {
   if (name_.size() >= 32) throw std::invalid_argument("process name '" + name_ + "' is longer than 31 characters");
+  const auto& prefix = participant.native()->guid().guidPrefix;
+  std::copy_n(prefix.value, SampleSource::prefix_size, own_.writer_guid.begin());
   publish();
   heartbeat_ = std::thread([this] { heartbeat_loop(); });
 }
@@ -225,19 +234,81 @@ std::optional<int> start_when_matched(NodePresence& presence, const dds::DdsPart
   return std::nullopt;
 }
 
-int serve_until_plant_ends(NodePresence& presence, const NodeCounters& counters, const std::string& program,
-                           const std::function<std::optional<std::string>()>& peer_lost,
+namespace {
+
+std::string seconds_text(std::int64_t ns) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f", static_cast<double>(ns) * 1e-9);
+  return text;
+}
+
+/// One watched peer's loss rules and its reconnection decision.
+struct PeerWatch {
+  const WatchedPeer* peer;
+  PeerReconnect reconnect;
+  std::string lost_because;  ///< the rule that tripped, for the lines
+};
+
+}  // namespace
+
+int serve_until_plant_ends(NodePresence& presence, const NodeCounters& counters, const NodeOptions& options,
+                           const std::string& program, const std::vector<WatchedPeer>& peers,
                            const std::function<void()>& poll) {
   const std::int64_t serving_since_ns = steady_ns();
+  const auto timeout_ns = static_cast<std::int64_t>(std::llround(options.reconnect_timeout_s * 1e9));
+  std::vector<PeerWatch> watches;
+  watches.reserve(peers.size());
+  for (const auto& p : peers) watches.push_back(PeerWatch{&p, PeerReconnect(timeout_ns), {}});
   std::optional<std::string> lost;
   while (!presence.ended("plant") && !rt::wait_for_stop(std::chrono::milliseconds(20))) {
     if (poll) poll();
-    if (peer_lost) lost = peer_lost();
-    if (!lost) {
-      const std::int64_t silent_ns = status_silence_ns(presence, "plant", serving_since_ns, steady_ns());
-      if (plant_statuses_lost(silent_ns)) {
-        lost = "no status from the matched plant for " + std::to_string(silent_ns / 1'000'000) + " ms";
+    const std::int64_t now = steady_ns();
+    for (auto& w : watches) {
+      const WatchedPeer& p = *w.peer;
+      const std::int64_t silent_ns = status_silence_ns(presence, p.name, serving_since_ns, now);
+      std::optional<std::pair<std::string, std::int64_t>> rule = p.writer_lost ? p.writer_lost() : std::nullopt;
+      if (!rule && p.name == "plant" && plant_statuses_lost(silent_ns)) {
+        rule = std::pair{"no status from the matched plant for " + std::to_string(silent_ns / 1'000'000) + " ms",
+                         now - silent_ns};
       }
+      const bool present = (!p.writer_alive || p.writer_alive()) && !plant_statuses_lost(silent_ns);
+      const auto status = presence.latest(p.name);
+      const bool dead = (rule || w.reconnect.waiting()) && status &&
+                        dead_on_this_host(p.participant, presence.own_participant(), status->pid(), process_exists);
+      // A peer gone before the first sample refused its own start: never waited for.
+      const bool never_started = counters.samples_processed.load() == 0;
+      if (rule && never_started && !w.reconnect.waiting()) {
+        lost = rule->first;
+        break;
+      }
+      if (rule && !w.reconnect.waiting()) w.lost_because = rule->first;
+      const std::int64_t gone_since = rule ? rule->second : now;
+      switch (w.reconnect.update(rule.has_value(), present, dead, gone_since, now)) {
+        case ReconnectEvent::none: break;
+        case ReconnectEvent::lost:
+          std::cerr << program << ": warning: lost the " << p.name << " (" << w.lost_because
+                    << "): waiting up to " << options.reconnect_timeout_s << " s for it (" << to_string(p.participant)
+                    << ") to come back\n"
+                    << std::flush;
+          break;
+        case ReconnectEvent::back:
+          std::cerr << program << ": the " << p.name << " is back (the same participant " << to_string(p.participant)
+                    << ") after an outage of " << seconds_text(w.reconnect.outage_ns()) << " s\n"
+                    << std::flush;
+          break;
+        case ReconnectEvent::dead:
+          lost = w.lost_because + "; the " + p.name + " (pid " + std::to_string(status ? status->pid() : 0) +
+                 ", on this host) no longer exists" +
+                 (w.reconnect.waited_ns(now) > 0 ? " (waited " + seconds_text(w.reconnect.waited_ns(now)) + " s)" : "");
+          break;
+        case ReconnectEvent::timed_out:
+          lost = w.lost_because + (timeout_ns > 0 ? "; the " + p.name + " " + to_string(p.participant) +
+                                                        " did not come back within " +
+                                                        seconds_text(w.reconnect.waited_ns(now)) + " s (--reconnect-timeout)"
+                                                  : std::string());
+          break;
+      }
+      if (lost) break;
     }
     if (lost) break;
   }
@@ -253,12 +324,15 @@ int serve_until_plant_ends(NodePresence& presence, const NodeCounters& counters,
   }
   presence.set_state(lost ? exo_msgs::PROCESS_FAILED : exo_msgs::PROCESS_FINISHED);
   if (!lost) linger_for_monitor(presence);
+  std::uint64_t reconnections = 0;
+  for (const auto& w : watches) reconnections += w.reconnect.reconnections();
   std::cout << program << ": " << counters.samples_processed.load() << " samples, lost " << counters.lost_samples.load()
             << ", stale " << counters.stale_inputs.load() << ", non-finite " << counters.non_finite_inputs.load()
             << ", failed writes " << counters.failed_writes.load() << " (statuses " << presence.failed_status_writes()
             << "), foreign " << counters.foreign_inputs.load() << ", future " << counters.future_inputs.load()
             << ", ancient " << counters.ancient_inputs.load() << ", implausible "
-            << counters.implausible_inputs.load() << ", spoofed statuses " << presence.peers().spoofed() << "\n"
+            << counters.implausible_inputs.load() << ", spoofed statuses " << presence.peers().spoofed()
+            << ", reconnections " << reconnections << "\n"
             << std::flush;
   if (rt::stop_requested()) return exit_codes::interrupted;
   if (never_started) return exit_codes::peers_missing;

@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "dds_transport/exo_types.h"
@@ -39,6 +40,9 @@ struct NodeOptions {
   double peer_timeout_s = 30.0;  ///< how long to wait for peers at start
   rt::RealtimeOptions realtime;  ///< rt::add_realtime_options()
   bool no_monitor = false;  ///< run without exo-monitor (no waiting for it, nothing logged)
+  /// How long a pinned peer that went away, and is not dead on this host, is waited for before
+  /// this process ends as peer lost (docs/dds.md, "Reconnection"). 0: not waited for.
+  double reconnect_timeout_s = 60.0;
 };
 
 /// Adds the shared options to a CLI11 app (the real-time ones through rt::add_realtime_options).
@@ -74,6 +78,8 @@ class NodePresence final : public PeerDirectory {
   /// The real-time settings in effect (exo::rt::describe()), reported in every status.
   void set_realtime_settings(const std::string& description);
   [[nodiscard]] const PeerStatuses& peers() const noexcept { return peers_; }
+  /// This process's own participant (its status writer's GUID): whose host a peer is compared with.
+  [[nodiscard]] const SampleSource& own_participant() const noexcept { return own_; }
   /// Status writers matched now (this process's own among them).
   [[nodiscard]] int status_writers_matched() const noexcept { return reader_.matched_count(); }
   /// Statuses named `name` count only from the participant of `endpoint` (PeerStatuses::trust).
@@ -96,6 +102,7 @@ class NodePresence final : public PeerDirectory {
   void heartbeat_loop();
 
   std::string name_;
+  SampleSource own_;
   const NodeCounters& counters_;
   PeerStatuses peers_;
   dds::Writer<exo_msgs::ProcessStatus> writer_;
@@ -138,16 +145,32 @@ std::optional<int> start_when_matched(NodePresence& presence, const dds::DdsPart
                                       const std::function<bool(std::chrono::nanoseconds)>& matched,
                                       const std::function<std::optional<std::string>()>& check = {});
 
+/// A pinned peer that serve_until_plant_ends() watches, beside the plant's statuses.
+struct WatchedPeer {
+  std::string name;          ///< its status name ("plant", "observer")
+  SampleSource participant;  ///< any endpoint of its pinned participant (the host and pid check)
+  /// Its input writer's rule: the message once it holds (unmatched for the confirmation time) and
+  /// since when (steady ns) the writer was not alive; nullopt while it does not hold.
+  std::function<std::optional<std::pair<std::string, std::int64_t>>()> writer_lost;
+  /// True while its writer is matched and alive again (the same GUID).
+  std::function<bool()> writer_alive;
+};
+
 /// The rest of a reactive process's life (observer, controller), whose work happens in its DDS
-/// listener: waits until the plant ended (or a stop signal, or `peer_lost()` returns a message,
-/// or the plant's statuses stayed away plant_status_silence_limit), reports FINISHED (FAILED on
-/// a lost peer), lingers for the monitor, prints the counters ("<program>: N samples, lost L,
-/// stale S, non-finite F, failed writes W (statuses X), foreign …"). `poll()` runs every 20 ms
-/// (e.g. the one warning about a foreign writer). Returns the exit code: 0, 4 on a lost peer (3 if
-/// it was lost before the first sample: it refused its own start, so neither started),
-/// or 130 after SIGINT/SIGTERM.
-int serve_until_plant_ends(NodePresence& presence, const NodeCounters& counters, const std::string& program,
-                           const std::function<std::optional<std::string>()>& peer_lost = {},
+/// listener: waits until the plant ended (or a stop signal, or a peer lost for good), reports
+/// FINISHED (FAILED on a lost peer), lingers for the monitor, prints the counters ("<program>: N
+/// samples, lost L, stale S, non-finite F, failed writes W (statuses X), foreign …"). `poll()`
+/// runs every 20 ms (e.g. the one warning about a foreign writer).
+///
+/// A peer is lost once `peers`' writer rule holds or, for the plant, its statuses stayed away
+/// plant_status_silence_limit. A lost peer on this host whose process is gone ends this one at
+/// once; any other is waited for up to options.reconnect_timeout_s (PeerReconnect,
+/// process_support/peer_reconnect.h), with one line when it is lost and one when it is back; a
+/// peer lost before the first sample is never waited for (it refused its own start).
+/// Returns the exit code: 0, 4 on a lost peer (3 if it was lost before the first sample: neither
+/// started), or 130 after SIGINT/SIGTERM.
+int serve_until_plant_ends(NodePresence& presence, const NodeCounters& counters, const NodeOptions& options,
+                           const std::string& program, const std::vector<WatchedPeer>& peers,
                            const std::function<void()>& poll = {});
 
 }  // namespace exo

@@ -67,7 +67,8 @@ inline std::optional<std::string> exactly_one(const std::vector<SampleSource>& f
 /// --peer-timeout or more than one writer of its input (or reader of its output, for the plant's
 /// side) matched; 4 if the upstream writer was unmatched or the plant's statuses stopped
 /// (plant_status_silence_limit), or 3 if that happened before the first sample (they refused their
-/// start); 130 after SIGINT/SIGTERM. Throws at set-up (bad options, DDS
+/// start); 130 after SIGINT/SIGTERM. A peer that went away while not dead on this host is waited
+/// for up to --reconnect-timeout (serve_until_plant_ends). Throws at set-up (bad options, DDS
 /// entities not creatable).
 template <class Stepper, class Describe>
 int run_reactive_node(const ReactiveNodeIdentity& identity, const NodeOptions& options, const Scenario& scenario,
@@ -143,7 +144,7 @@ int run_reactive_node(const ReactiveNodeIdentity& identity, const NodeOptions& o
   // A writer unmatched (its participant's 4 s lease lapsed) for upstream_loss_confirmation in a
   // row is lost; the control path has no lease of its own (docs/dds.md, "Liveliness").
   std::optional<std::chrono::steady_clock::time_point> not_alive_since;
-  const auto upstream_lost = [&]() -> std::optional<std::string> {
+  const auto upstream_lost = [&]() -> std::optional<std::pair<std::string, std::int64_t>> {
     const auto now = std::chrono::steady_clock::now();
     if (inputs.writer_alive(upstream)) {
       not_alive_since.reset();
@@ -152,11 +153,16 @@ int run_reactive_node(const ReactiveNodeIdentity& identity, const NodeOptions& o
     if (!not_alive_since) not_alive_since = now;
     if (now - *not_alive_since < upstream_loss_confirmation) return std::nullopt;
     const auto not_alive_ms = std::chrono::duration_cast<std::chrono::milliseconds>(now - *not_alive_since).count();
-    return "the " + std::string(identity.upstream) + "'s writer " + to_string(upstream) + " on topic '" +
-           input_topic + "' was unmatched, and stayed so for " +
-           std::to_string(not_alive_ms) + " ms";
+    return std::pair{"the " + std::string(identity.upstream) + "'s writer " + to_string(upstream) + " on topic '" +
+                         input_topic + "' was unmatched, and stayed so for " + std::to_string(not_alive_ms) + " ms",
+                     std::chrono::duration_cast<std::chrono::nanoseconds>(not_alive_since->time_since_epoch()).count()};
   };
-  return serve_until_plant_ends(presence, counters, identity.program, upstream_lost, warn_once);
+  const auto upstream_alive = [&] { return inputs.writer_alive(upstream); };
+  // The observer's upstream is the plant (one peer, both rules); the controller's is the observer,
+  // and the plant (the reader of its commands) is watched by its statuses.
+  std::vector<WatchedPeer> watched{WatchedPeer{identity.upstream, upstream, upstream_lost, upstream_alive}};
+  if (!identity.plant_is_upstream) watched.push_back(WatchedPeer{process::plant, plant, {}, {}});
+  return serve_until_plant_ends(presence, counters, options, identity.program, watched, warn_once);
 }
 
 }  // namespace exo

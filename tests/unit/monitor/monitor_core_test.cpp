@@ -729,5 +729,77 @@ TEST_F(MonitorRunTest, AFullDiskStopsLoggingReportsTheReasonAndExitsSeven) {
   EXPECT_EQ(peers_.reported.back(), exo_msgs::PROCESS_FAILED);
 }
 
+
+/// A participant's GUID as Fast DDS 2.9 makes it: host id in bytes 2-3, the pid's low 16 bits in 4-5.
+SampleSource participant_guid(std::uint16_t host_id, std::int64_t pid) {
+  SampleSource g;
+  g.writer_guid = {0x01, 0x0f, static_cast<std::uint8_t>(host_id >> 8), static_cast<std::uint8_t>(host_id & 0xff),
+                   static_cast<std::uint8_t>(pid & 0xff), static_cast<std::uint8_t>((pid >> 8) & 0xff), 0, 0,
+                   1, 0, 0, 0, 0, 0, 1, 3};
+  return g;
+}
+bool no_process(std::int64_t) noexcept { return false; }
+
+TEST_F(MonitorCoreTest, APlantOfAnotherHostIsWaitedForAndTheRunGoesOnOnceItIsBack) {
+  settings_.reconnect_timeout = 60s;
+  settings_.pid_exists = no_process;  // a pid of this host's numbering would say nothing of another host
+  MonitorCore core(scenario_, settings_, folder_, counters_);
+  const SampleSource plant = participant_guid(0x0a02, 4242);
+  core.accept_from(plant);
+  core.set_own_participant(participant_guid(0x0a01, 77));
+  const Clock::time_point started = t0_ - 20s;  // no status heard since the start, 20 s ago
+  core.start(started);
+  ASSERT_EQ(core.on_batch(batch(0, 0, 40), plant), MonitorStatus::ok);
+  EXPECT_EQ(poll_until(core, peers_, started, started + plant_status_silence_limit + 10ms), RunEnd::running);
+  EXPECT_EQ(core.state().plant_event, ReconnectEvent::lost);
+  EXPECT_TRUE(core.state().plant_reconnect.waiting());
+  EXPECT_EQ(poll_until(core, peers_, started + plant_status_silence_limit + 20ms, t0_ - 10ms), RunEnd::running);
+  // Its statuses resume (heard now, t0_ at the earliest): back, and the run goes on.
+  exo_msgs::ProcessStatus running = status(exo_msgs::PROCESS_RUNNING, 60);
+  running.pid(4242);
+  peers_.set("plant", running, plant);
+  EXPECT_EQ(core.end_of_run(t0_ + 500ms, peers_, false), RunEnd::running);
+  EXPECT_EQ(core.state().plant_event, ReconnectEvent::back);
+  EXPECT_GE(core.state().plant_reconnect.outage_ns(), std::chrono::nanoseconds(20s).count());
+  ASSERT_EQ(core.on_batch(batch(1, 40, 160), plant), MonitorStatus::ok);
+  EXPECT_EQ(core.end_of_run(t0_ + 510ms, peers_, false), RunEnd::all_samples);
+  EXPECT_EQ(core.state().sequencer.lost(), 0u);
+}
+
+TEST_F(MonitorCoreTest, APlantThatDoesNotComeBackWithinTheReconnectTimeoutIsLost) {
+  settings_.reconnect_timeout = 5s;
+  MonitorCore core(scenario_, settings_, folder_, counters_);
+  const SampleSource plant = participant_guid(0x0a02, 4242);
+  core.accept_from(plant);
+  core.set_own_participant(participant_guid(0x0a01, 77));
+  const Clock::time_point started = t0_ - 30s;
+  core.start(started);
+  ASSERT_EQ(core.on_batch(batch(0, 0, 40), plant), MonitorStatus::ok);
+  const Clock::time_point lost_at = started + plant_status_silence_limit + 10ms;
+  EXPECT_EQ(poll_until(core, peers_, started, lost_at), RunEnd::running);
+  EXPECT_EQ(poll_until(core, peers_, lost_at, lost_at + 5s - 20ms), RunEnd::running);
+  EXPECT_EQ(poll_until(core, peers_, lost_at + 5s - 10ms, lost_at + 5s + 20ms), RunEnd::plant_lost);
+  EXPECT_EQ(core.state().plant_event, ReconnectEvent::timed_out);
+  EXPECT_GE(core.state().plant_reconnect.waited_ns(0), std::chrono::nanoseconds(5s).count());
+  EXPECT_EQ(counters_.lost_samples.load(), 160u);  // the rest of the scenario, not received
+}
+
+TEST_F(MonitorCoreTest, ADeadPlantOfThisHostIsLostAtTheSilenceLimitWithoutWaiting) {
+  settings_.reconnect_timeout = 60s;
+  settings_.pid_exists = no_process;
+  MonitorCore core(scenario_, settings_, folder_, counters_);
+  const SampleSource plant = participant_guid(0x0a01, 4242);
+  core.accept_from(plant);
+  core.set_own_participant(participant_guid(0x0a01, 77));
+  core.start(t0_);
+  exo_msgs::ProcessStatus running = status(exo_msgs::PROCESS_RUNNING, 60);
+  running.pid(4242);
+  peers_.set("plant", running, plant);
+  const Clock::time_point heard = Clock::now();
+  EXPECT_EQ(poll_until(core, peers_, heard + plant_status_silence_limit - 20ms, heard + plant_status_silence_limit + 20ms),
+            RunEnd::plant_lost);
+  EXPECT_EQ(core.state().plant_event, ReconnectEvent::dead);
+}
+
 }  // namespace
 }  // namespace exo
