@@ -13,6 +13,7 @@ packages=(
   python3 python3-numpy python3-matplotlib python3-yaml procps iproute2
   dpkg-dev file   # cpack -G DEB: dpkg-shlibdeps reads the programs' library dependencies
   openssh-client openssh-server   # exo-launch's remote hosts; the multihost test runs its own sshd
+  libnetfilter-queue-dev   # exo-packet-delayer (tests/support): the network fault test's delay and loss
 )
 
 missing=()

@@ -17,6 +17,7 @@ if(EXO_BUILD_TESTS)
   endfunction()
 
   add_subdirectory(unit)
+  add_subdirectory(support)  # test tools: exo-packet-delayer
 endif()
 
 if(EXO_BUILD_BENCHMARKS)
