@@ -12,12 +12,14 @@ damping_s, reengage_s, torque limits) and the plant's start line (its command ti
 with the reason on a violated bound.
 
 Bounds:
-- Tracking: |x - x_ref| <= 0.0989 rad, the physics bound on the settled SMC tracking error at
-  1 kHz (tests/unit/closed_loop/closed_loop_test.cpp, settled_tracking_bound(); the bound
-  realtime_test.sh holds a faultless run to), over the settled window (from 2 s) for delay-loss,
-  and from reset + reengage_s (the blend's end, docs/safety.md "Bumpless return to control") to
-  the end for a link-down. With the delay the loop runs on commands that are older: the bound
-  assumes one period; the check shows whether the SMC still tracks within it.
+- Tracking: |x - x_ref| <= (Ts·K·λmax(M⁻¹) + 2·ρ·Ts)/β, the physics bound on the settled SMC
+  tracking error (tests/unit/closed_loop/closed_loop_test.cpp, settled_tracking_bound();
+  summary.json's loop_design.settled_tracking_bound_rad, 0.0989 rad at 1 kHz: the bound
+  realtime_test.sh holds a faultless run to), from reset + reengage_s (the blend's end,
+  docs/safety.md "Bumpless return to control") to the end for a link-down. Under delay the
+  command a tick applies answers a measurement a round trip older, not one period: the same
+  bound with Ts replaced by Ts + the run's loop round trip p50 (summary.json's latency), over the
+  settled window (from 2 s).
 - Fault -> hold: at most the command timeout + one period + STALL_MS (fault_check.py: the host's
   stalls); hold -> damping exactly hold_s, damping -> off exactly damping_s (tick counts).
 - Torque: |applied u| within the scenario's limits at every row.
@@ -34,7 +36,6 @@ import re
 import sys
 
 STALL_MS = 80.0
-TRACKING_BOUND_RAD = 0.0989
 STAGES = {0: "normal", 1: "hold", 2: "damping", 3: "off"}
 
 
@@ -63,6 +64,7 @@ class Run:
         self.timeout_ticks = round(self.timeout_ms / self.ts_ms)
         self.rows = {int(r["k"]): r for r in csv.DictReader(open(os.path.join(run_dir, "series.csv")))}
         self.row = {"case": case}
+        self.bound_rad = self.s["loop_design"]["settled_tracking_bound_rad"]
 
     def out(self, msg):
         print(f"[{self.case}] {msg}", flush=True)
@@ -114,7 +116,7 @@ class Run:
         self.check(all(p <= lim + 1e-9 for p, lim in zip(peak, self.limits)), "a torque beyond its limit was applied")
         self.row["max_u"] = f"{peak[0]:.1f}/{peak[1]:.1f}"
 
-    def tracking(self, first_k, what):
+    def tracking(self, first_k, what, bound_rad):
         err, sq, n = [0.0, 0.0], [0.0, 0.0], 0
         for k in sorted(self.rows):
             if k < first_k:
@@ -128,8 +130,8 @@ class Run:
         self.check(n > 0, f"no row {what}")
         rms = [math.sqrt(v / n) for v in sq]
         self.out(f"tracking {what} ({n} rows): max |x - x_ref| hip {err[0]:.4f} knee {err[1]:.4f} rad, rms hip "
-                 f"{rms[0]:.4f} knee {rms[1]:.4f} rad (bound {TRACKING_BOUND_RAD} rad)")
-        self.check(max(err) <= TRACKING_BOUND_RAD, f"tracking error {what} beyond {TRACKING_BOUND_RAD} rad")
+                 f"{rms[0]:.4f} knee {rms[1]:.4f} rad (bound {bound_rad:.4f} rad)")
+        self.check(max(err) <= bound_rad, f"tracking error {what} beyond {bound_rad:.4f} rad")
         self.row["tracking"] = f"max {err[0]:.3f}/{err[1]:.3f}, rms {rms[0]:.4f}/{rms[1]:.4f}"
 
     def plant_misses(self):
@@ -213,7 +215,7 @@ def link_down(args):
     run.accounted()
     run.torque_within_limits()
     blend_end = k_back + round(run.reengage_s * run.rate)
-    run.tracking(blend_end, f"from the reset + reengage_s {run.reengage_s:g} s")
+    run.tracking(blend_end, f"from the reset + reengage_s {run.reengage_s:g} s", run.bound_rad)
     misses, pct = run.plant_misses()
     run.out(f"plant deadline misses {misses} ({pct:.1f} %)")
     run.row.update(t_hold=f"{t['hold']:.1f}", t_damping=f"{t['damping']:.1f}", t_off=f"{t['off']:.1f}",
@@ -224,6 +226,9 @@ def link_down(args):
 
 def delay_loss(args):
     run = Run(args.case, args.run_dir, args.logs)
+    from_s = (args.fault_start_ns - run.s["plant"]["run_start_ns"]) * 1e-9
+    run.out(f"delay and loss from {from_s:.3f} s of the run")
+    run.check(from_s < 2.0, "the delay began after the settled window's start (2 s): the host held this script up")
     misses, pct = run.plant_misses()
     eps = run.episodes()
     deepest = max((e[2] for e in eps), default=0)
@@ -250,7 +255,11 @@ def delay_loss(args):
     run.check(abs(frac - args.loss) <= 5 * sigma, "the drop fraction is not the one asked for")
     run.accounted()
     run.torque_within_limits()
-    run.tracking(round(2.0 * run.rate), "over the settled window (from 2 s)")
+    round_trip_ms = run.s["latency"]["loop_round_trip"]["p50_us"] * 1e-3
+    bound = run.bound_rad * (run.ts_ms + round_trip_ms) / run.ts_ms
+    run.out(f"loop round trip p50 {round_trip_ms:.2f} ms: tracking bound {run.bound_rad:.4f} rad x "
+            f"({run.ts_ms:g} + {round_trip_ms:.2f}) / {run.ts_ms:g} = {bound:.4f} rad")
+    run.tracking(round(2.0 * run.rate), "over the settled window (from 2 s)", bound)
     run.row.update(misses=f"{misses} ({pct:.1f} %)", t_hold="-" if not eps else f"{len(eps)} episode(s)",
                    stage=STAGES[deepest], packets=f"{total} ({dropped} dropped)")
     run.finish(args.results)

@@ -2,11 +2,12 @@
 # Network faults between two hosts: network namespaces a (exo-plant, exo-monitor) and b
 # (exo-observer, exo-controller) on a bridge, real time at 1 kHz, the processes started directly
 # with `ip netns exec`. Cases, one fresh run and domain each:
-#   delay-loss  every UDP packet between a and b (both directions: the measurement and the
-#               estimate's reader are across, the command comes back) delayed 2 ms and 5 % of
-#               them dropped (seeded) by exo-packet-delayer on an NFQUEUE: what the wearer gets
-#               (deadline misses, holds, safe stages), the tracking error against its bound,
-#               the torque within the limits, every sample accounted for;
+#   delay-loss  every UDP packet between a and b (both directions: the measurement goes a -> b,
+#               the command b -> a) delayed 2 ms and 5 % of them dropped (seeded) by
+#               exo-packet-delayer on an NFQUEUE, from just after the plant started (discovery
+#               is not under test) to the end: what the wearer gets (deadline misses, holds,
+#               safe stages), the tracking error against its bound, the torque within the
+#               limits, every sample accounted for;
 #   down-5s     b's cable pulled at the switch (its bridge port down) for 5 s mid-run, then
 #   down-30s    plugged in again; for 30 s: the watchdog takes the plant to hold, damping, off
 #               within its timeout; no process exits; once the link is back the observer and the
@@ -153,25 +154,33 @@ link_down_case() {
 
 # delay_loss_case TAG DELAY_MS LOSS DURATION_S
 delay_loss_case() {
-  local tag=$1 delay_ms=$2 loss=$3 duration_s=$4 sc x other
+  local tag=$1 delay_ms=$2 loss=$3 duration_s=$4 sc x other delay_from_ns
   [[ -z "${NETFAULT_CASES:-}" || " $NETFAULT_CASES " == *" $tag "* ]] || return 0
   if [ ! -x "$DELAYER" ]; then
     echo "SKIP $tag: $DELAYER was not built (libnetfilter-queue-dev missing: scripts/setup.sh)"
     SKIPPED+=("$tag")
     return 0
   fi
-  # Every UDP packet a sends to b and b to a goes through the namespace's own queue 0.
+  # The delayers model the network, not a process: above the control processes' priority where
+  # SCHED_FIFO is granted, so the host's load does not add to their delay.
+  local fifo=()
+  [ ${#CONTROL_OPTS[@]} -eq 0 ] || fifo=(chrt -f 81)
   for x in a b; do
-    other=$([ "$x" = a ] && echo b || echo a)
-    in_ns "$x" iptables -A OUTPUT -p udp -d "${ADDRESS[$other]}" -j NFQUEUE --queue-num 0 ||
-      fail "cannot add the NFQUEUE rule in $x"
-    ip netns exec "$TAG-$x" "$DELAYER" --queue 0 --delay-ms "$delay_ms" --drop-probability "$loss" --seed "$([ "$x" = a ] && echo 1 || echo 2)" \
-      > "$WORK/$tag-delayer-$x.log" 2>&1 &
+    ip netns exec "$TAG-$x" ${fifo[@]+"${fifo[@]}"} "$DELAYER" --queue 0 --delay-ms "$delay_ms" --drop-probability "$loss" \
+      --seed "$([ "$x" = a ] && echo 1 || echo 2)" > "$WORK/$tag-delayer-$x.log" 2>&1 &
     PID[$tag-delayer-$x]=$!
   done
   for x in a b; do wait_for_line "$WORK/$tag-delayer-$x.log" "exo-packet-delayer: queue 0" 10; done
   sc=$(scenario "$tag" "$duration_s")
   start_run "$tag" "$sc"
+  # Once the run is under way (discovery done, the plant running): every UDP packet a sends to b
+  # and b to a goes through the namespace's own queue 0, before the settled window (2 s) begins.
+  for x in a b; do
+    other=$([ "$x" = a ] && echo b || echo a)
+    in_ns "$x" iptables -A OUTPUT -p udp -d "${ADDRESS[$other]}" -j NFQUEUE --queue-num 0 ||
+      fail "cannot add the NFQUEUE rule in $x"
+  done
+  delay_from_ns=$(python3 -c 'import time; print(time.monotonic_ns())')
   wait_all_zero "$tag" $((duration_s + 40))
   for x in a b; do
     kill -TERM "${PID[$tag-delayer-$x]}"
@@ -181,7 +190,8 @@ delay_loss_case() {
     sed "s/^/  $x: /" "$WORK/$tag-delayer-$x.log"
   done
   python3 "$MULTIHOST/netfault_check.py" delay_loss "$tag" "$WORK/$tag-run" "$RESULTS" --logs "$WORK/$tag" \
-    --delayer-logs "$WORK/$tag-delayer-a.log" "$WORK/$tag-delayer-b.log" --loss "$loss" --delay-ms "$delay_ms" ||
+    --delayer-logs "$WORK/$tag-delayer-a.log" "$WORK/$tag-delayer-b.log" --loss "$loss" --delay-ms "$delay_ms" \
+    --fault-start-ns "$delay_from_ns" ||
     fail "$tag: see above"
   check_shm 0
 }
