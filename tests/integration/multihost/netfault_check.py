@@ -184,30 +184,50 @@ def link_down(args):
     run.check(eps, "no safe-state episode after the link went down")
     first, last, deepest = eps[0]
     run.check(deepest == 3, f"the fault's episode reached {STAGES[deepest]}, not off")
-    k_hold = first
-    k_damp = next(k for k in range(first, last + 1) if run.stage(k) >= 2)
-    k_off = next(k for k in range(first, last + 1) if run.stage(k) == 3)
-    t = {name: k * run.ts_ms - fault_ms for name, k in (("hold", k_hold), ("damping", k_damp), ("off", k_off))}
-    window_ms = (args.fault_start_ns - args.fault_before_ns) * 1e-6
-    run.out(f"(the link went down within the {window_ms:.1f} ms of `ip link set`: the times below are from its "
-            f"end, at most that much longer from its start)")
-    run.out(f"fault -> hold {t['hold']:.1f} ms, -> damping {t['damping']:.1f} ms, -> off {t['off']:.1f} ms "
-            f"(timeout {run.timeout_ms:g} ms, hold_s {run.hold_ticks} ticks, damping_s {run.damping_ticks} ticks)")
-    run.check(t["hold"] <= run.timeout_ms + run.ts_ms + STALL_MS,
-              f"hold {t['hold']:.1f} ms after the fault: beyond timeout + one period + {STALL_MS:g} ms")
-    run.check(k_damp - k_hold == run.hold_ticks, f"hold lasted {k_damp - k_hold} ticks, hold_s is {run.hold_ticks}")
-    run.check(k_off - k_damp == run.damping_ticks,
-              f"damping lasted {k_off - k_damp} ticks, damping_s is {run.damping_ticks}")
-    run.check(all(run.stage(k) == 3 for k in range(k_off, last + 1) if k in run.rows), "left off before the reset")
+    t = {}
+    if args.monitor_ns == "a":
+        # The monitor is with the plant: every row of the episode is there to time it.
+        k_hold = first
+        k_damp = next(k for k in range(first, last + 1) if run.stage(k) >= 2)
+        k_off = next(k for k in range(first, last + 1) if run.stage(k) == 3)
+        t = {name: k * run.ts_ms - fault_ms for name, k in (("hold", k_hold), ("damping", k_damp), ("off", k_off))}
+        window_ms = (args.fault_start_ns - args.fault_before_ns) * 1e-6
+        run.out(f"(the link went down within the {window_ms:.1f} ms of `ip link set`: the times below are from its "
+                f"end, at most that much longer from its start)")
+        run.out(f"fault -> hold {t['hold']:.1f} ms, -> damping {t['damping']:.1f} ms, -> off {t['off']:.1f} ms "
+                f"(timeout {run.timeout_ms:g} ms, hold_s {run.hold_ticks} ticks, damping_s {run.damping_ticks} ticks)")
+        run.check(t["hold"] <= run.timeout_ms + run.ts_ms + STALL_MS,
+                  f"hold {t['hold']:.1f} ms after the fault: beyond timeout + one period + {STALL_MS:g} ms")
+        run.check(k_damp - k_hold == run.hold_ticks, f"hold lasted {k_damp - k_hold} ticks, hold_s is {run.hold_ticks}")
+        run.check(k_off - k_damp == run.damping_ticks,
+                  f"damping lasted {k_off - k_damp} ticks, damping_s is {run.damping_ticks}")
+        k_off_seen = k_off
+    else:
+        # The monitor is across the link: the episode's start is in its gap; the plant's own
+        # figures (its end line) time it, the rows show off from the link's return to the reset.
+        m = re.search(r"time to safe state first ([0-9.]+) ms", run.logs["plant"])
+        run.check(m is not None, "the plant's end line has no time to safe state")
+        gaps = run.s["monitor"]["gaps"]
+        run.check(gaps, "the monitor across the link received every sample through the outage")
+        for g in gaps:
+            run.check(g["reason"] == "not_received", f"a gap with the reason {g['reason']}")
+            run.check(g["first_seq"] * run.ts_ms >= fault_ms - 1000.0 and g["last_seq"] * run.ts_ms <= up_ms + 5000.0,
+                      f"a gap {g['first_seq']}..{g['last_seq']} outside the outage")
+        missing = sum(g["last_seq"] - g["first_seq"] + 1 for g in gaps)
+        run.out(f"monitor across the link: {missing} samples not received in {len(gaps)} gap(s), from "
+                f"{gaps[0]['first_seq'] * run.ts_ms / 1e3:.3f} s to {gaps[-1]['last_seq'] * run.ts_ms / 1e3:.3f} s; the "
+                f"plant's own hold -> damping {m.group(1)} ms")
+        k_off_seen = next(k for k in sorted(run.rows) if first <= k <= last and run.stage(k) == 3)
+    run.check(all(run.stage(k) == 3 for k in range(k_off_seen, last + 1) if k in run.rows), "left off before the reset")
     k_back = last + 1
     run.check(k_back in run.rows, "the plant never came back to normal (the reset)")
     run.check(k_back * run.ts_ms > up_ms, "back in normal before the link came back")
-    run.out(f"off from {k_off * run.ts_ms / 1e3:.3f} s to the reset at {k_back * run.ts_ms / 1e3:.3f} s "
+    run.out(f"off until the reset at {k_back * run.ts_ms / 1e3:.3f} s "
             f"({(k_back * run.ts_ms - up_ms) / 1e3:.2f} s after the link's return; rematch {args.rematch_s} s after it)")
     later = [e for e in eps[1:]]
     run.check(not later, f"more safe-state episodes after the reset: {later[:4]}")
     seen = outages(run)
-    for role in ("observer", "controller"):
+    for role in ("observer", "controller") + (() if args.monitor_ns == "a" else ("monitor",)):
         lost, back = seen[role]
         run.check(lost == 1 and len(back) == 1, f"exo-{role}: {lost} lost and {len(back)} back lines, expected one each")
     run.out("outage seen: " + ", ".join(f"{role} {seen[role][1][0]} s" if seen[role][1] else f"{role} none"
@@ -218,8 +238,10 @@ def link_down(args):
     run.tracking(blend_end, f"from the reset + reengage_s {run.reengage_s:g} s", run.bound_rad)
     misses, pct = run.plant_misses()
     run.out(f"plant deadline misses {misses} ({pct:.1f} %)")
-    run.row.update(t_hold=f"{t['hold']:.1f}", t_damping=f"{t['damping']:.1f}", t_off=f"{t['off']:.1f}",
-                   outage=f"obs {seen['observer'][1][0]} ctl {seen['controller'][1][0]} s",
+    if t:
+        run.row.update(t_hold=f"{t['hold']:.1f}", t_damping=f"{t['damping']:.1f}", t_off=f"{t['off']:.1f}")
+    run.row.update(outage=", ".join(f"{role[:3]} {seen[role][1][0]}" for role in ("observer", "controller", "monitor")
+                                    if seen[role][1]) + " s",
                    rematch=f"{args.rematch_s} s", misses=f"{misses} ({pct:.1f} %)")
     run.finish(args.results)
 
@@ -291,6 +313,7 @@ def main():
     p.add_argument("--fault-before-ns", type=int)
     p.add_argument("--fault-end-ns", type=int)
     p.add_argument("--rematch-s")
+    p.add_argument("--monitor-ns", default="a")
     p.add_argument("--delayer-logs", nargs=2)
     p.add_argument("--loss", type=float)
     p.add_argument("--delay-ms", type=float)

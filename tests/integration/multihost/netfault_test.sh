@@ -13,7 +13,9 @@
 #               within its timeout; no process exits; once the link is back the observer and the
 #               controller see the same plant again (no restart), an operator's `exo-estop
 #               reset` brings the plant back to control, the tracking error after the re-engage
-#               blend is bounded, every process exits 0 at the scenario's end.
+#               blend is bounded, every process exits 0 at the scenario's end;
+#   down-5s-monitor-b  the 5 s case with the monitor in b: it loses the plant too, waits, and
+#               counts the samples it never got as not_received gaps within the outage.
 # netfault_check.py judges each run and prints its figures; a table of them closes the test.
 # Exits 77 (skipped) only without root, ip or iptables (or where namespaces cannot be made);
 # the delay-loss case also needs exo-packet-delayer (built where libnetfilter-queue is installed).
@@ -83,12 +85,13 @@ EOF
   echo "$WORK/$1.yaml"
 }
 
-# start_run TAG SCENARIO: the monitor and the plant in a, the controller and the observer in b.
+# start_run TAG SCENARIO [MONITOR_NS]: the plant in a, the controller and the observer in b, the
+# monitor in a (or MONITOR_NS).
 start_run() {
-  local tag=$1 sc=$2
+  local tag=$1 sc=$2 monitor_ns=${3:-a}
   claim_domain "$offset"
   log "=== $tag on domain $d"
-  start_in a "$tag-monitor" exo-monitor "$sc" --domain "$d" --mode realtime -o "$WORK/$tag-run"
+  start_in "$monitor_ns" "$tag-monitor" exo-monitor "$sc" --domain "$d" --mode realtime -o "$WORK/$tag-run"
   start_in b "$tag-controller" exo-controller "$sc" --domain "$d" --mode realtime ${CONTROL_OPTS[@]+"${CONTROL_OPTS[@]}"}
   start_in b "$tag-observer" exo-observer "$sc" --domain "$d" --mode realtime ${CONTROL_OPTS[@]+"${CONTROL_OPTS[@]}"}
   start_in a "$tag-plant" exo-plant "$sc" --domain "$d" --mode realtime ${CONTROL_OPTS[@]+"${CONTROL_OPTS[@]}"}
@@ -116,12 +119,13 @@ wait_all_zero() {
 # seconds_since NS: seconds from monotonic NS to now, 2 decimals.
 seconds_since() { python3 -c "import sys, time; print(f'{(time.monotonic_ns() - int(sys.argv[1])) * 1e-9:.2f}')" "$1"; }
 
-# link_down_case TAG DOWN_S DURATION_S: b's bridge port down DOWN_S, 4 s into a run of DURATION_S.
+# link_down_case TAG DOWN_S DURATION_S [MONITOR_NS]: b's bridge port down DOWN_S, 4 s into a run
+# of DURATION_S; the monitor in a (with the plant) or MONITOR_NS (b: across the link from it).
 link_down_case() {
-  local tag=$1 down_s=$2 duration_s=$3 sc t_down t_down_before t_up t_up_before role rematch_s deadline
+  local tag=$1 down_s=$2 duration_s=$3 monitor_ns=${4:-a} sc t_down t_down_before t_up t_up_before role rematch_s deadline
   [[ -z "${NETFAULT_CASES:-}" || " $NETFAULT_CASES " == *" $tag "* ]] || return 0
   sc=$(scenario "$tag" "$duration_s")
-  start_run "$tag" "$sc"
+  start_run "$tag" "$sc" "$monitor_ns"
   sleep 4
   read -r t_down_before t_down <<< "$(link_set "${TAG}pb" down)"
   log "$tag: b's bridge port ${TAG}pb down (the command took $(((t_down - t_down_before) / 1000)) µs)"
@@ -131,7 +135,9 @@ link_down_case() {
   log "$tag: b's bridge port ${TAG}pb up after $(python3 -c "print(f'{($t_up - $t_down) * 1e-9:.2f}')") s"
   # The same peers again, no restart: both b processes say their plant is back.
   deadline=$((SECONDS + 20))
-  for role in observer controller; do
+  local back_roles=(observer controller)
+  [ "$monitor_ns" = a ] || back_roles+=(monitor)
+  for role in "${back_roles[@]}"; do
     until grep -q "exo-$role: the plant is back" "$WORK/$tag-$role.log"; do
       [ $SECONDS -lt $deadline ] || fail "$tag: exo-$role did not see the plant back within 20 s of the link's return"
       running "${PID[$tag-$role]}" || fail "$tag: exo-$role exited: $(tail -n 3 "$WORK/$tag-$role.log")"
@@ -139,7 +145,7 @@ link_down_case() {
     done
   done
   rematch_s=$(seconds_since "$t_up")
-  log "$tag: observer and controller matched the plant again ${rematch_s} s after the link came back"
+  log "$tag: ${back_roles[*]} matched the plant again ${rematch_s} s after the link came back"
   expect_running "$tag" "the return"
   # The plant stayed off (the watchdog's last stage) until an operator re-arms it.
   in_ns a "$BIN/exo-estop" reset --domain "$d" --reason "link back ($tag)" > "$WORK/$tag-estop.log" 2>&1 ||
@@ -148,7 +154,7 @@ link_down_case() {
   wait_all_zero "$tag" $((duration_s + 30))
   grep -h "lost the\|is back" "$WORK/$tag"-*.log | sed 's/^/  /'
   python3 "$MULTIHOST/netfault_check.py" link_down "$tag" "$WORK/$tag-run" "$RESULTS" --fault-start-ns "$t_down" \
-    --fault-before-ns "$t_down_before" --fault-end-ns "$t_up" --rematch-s "$rematch_s" --logs "$WORK/$tag" || fail "$tag: see above"
+    --fault-before-ns "$t_down_before" --fault-end-ns "$t_up" --rematch-s "$rematch_s" --logs "$WORK/$tag" --monitor-ns "$monitor_ns" || fail "$tag: see above"
   check_shm 0
 }
 
@@ -199,6 +205,7 @@ delay_loss_case() {
 SKIPPED=()
 delay_loss_case delay-loss 2 0.05 8
 link_down_case down-5s 5 20
+link_down_case down-5s-monitor-b 5 20 b  # the monitor across the link from the plant: it waits too
 link_down_case down-30s 30 46
 
 python3 "$MULTIHOST/netfault_check.py" table "$RESULTS"
