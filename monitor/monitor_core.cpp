@@ -216,7 +216,11 @@ RunEnd MonitorCore::end_of_run(Clock::time_point now, const PeerDirectory& peers
     const auto plant = silent || s.plant_reconnect.waiting() ? peers.latest("plant") : std::nullopt;
     const bool dead = plant && settings_.pid_exists != nullptr &&
                       dead_on_this_host(gate_.peer(), own_, plant->pid(), settings_.pid_exists);
-    s.plant_event = s.plant_reconnect.update(silent, !silent, dead, now_ns - silence_ns, now_ns);
+    // Back only on a status heard within the limit (not on the silence count restarted after the
+    // monitor's own stall).
+    const auto heard_ns = peers.last_heard_ns("plant");
+    const bool present = heard_ns && !plant_statuses_lost(now_ns - *heard_ns);
+    s.plant_event = s.plant_reconnect.update(silent, present, dead, now_ns - silence_ns, now_ns);
     if (s.plant_event != ReconnectEvent::dead && s.plant_event != ReconnectEvent::timed_out) return RunEnd::running;
     s.plant_silence_ns = silence_ns;
     try {

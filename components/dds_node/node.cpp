@@ -271,10 +271,12 @@ int serve_until_plant_ends(NodePresence& presence, const NodeCounters& counters,
         rule = std::pair{"no status from the matched plant for " + std::to_string(silent_ns / 1'000'000) + " ms",
                          now - silent_ns};
       }
-      const bool present = (!p.writer_alive || p.writer_alive()) && !plant_statuses_lost(silent_ns);
-      const auto status = presence.latest(p.name);
-      const bool dead = (rule || w.reconnect.waiting()) && status &&
-                        dead_on_this_host(p.participant, presence.own_participant(), status->pid(), process_exists);
+      // Back: its writer matched again and a status of its own heard within the silence limit.
+      const auto heard_ns = presence.last_heard_ns(p.name);
+      const bool present = (!p.writer_alive || p.writer_alive()) && heard_ns && !plant_statuses_lost(now - *heard_ns);
+      const bool judged = rule || w.reconnect.waiting();
+      const auto status = judged ? presence.latest(p.name) : std::nullopt;
+      const bool dead = status && dead_on_this_host(p.participant, presence.own_participant(), status->pid(), process_exists);
       // A peer gone before the first sample refused its own start: never waited for.
       const bool never_started = counters.samples_processed.load() == 0;
       if (rule && never_started && !w.reconnect.waiting()) {

@@ -801,5 +801,25 @@ TEST_F(MonitorCoreTest, ADeadPlantOfThisHostIsLostAtTheSilenceLimitWithoutWaitin
   EXPECT_EQ(core.state().plant_event, ReconnectEvent::dead);
 }
 
+
+TEST_F(MonitorCoreTest, TheMonitorsOwnStallWhileWaitingIsNotThePlantComingBack) {
+  settings_.reconnect_timeout = 60s;
+  MonitorCore core(scenario_, settings_, folder_, counters_);
+  const SampleSource plant = participant_guid(0x0a02, 4242);
+  core.accept_from(plant);
+  core.set_own_participant(participant_guid(0x0a01, 77));
+  const Clock::time_point started = t0_ - 20s;
+  core.start(started);
+  ASSERT_EQ(core.on_batch(batch(0, 0, 40), plant), MonitorStatus::ok);
+  const Clock::time_point lost_at = started + plant_status_silence_limit + 10ms;
+  EXPECT_EQ(poll_until(core, peers_, started, lost_at), RunEnd::running);
+  ASSERT_TRUE(core.state().plant_reconnect.waiting());
+  // The monitor itself held up 500 ms: the silence count restarts, but no status came.
+  EXPECT_EQ(core.end_of_run(lost_at + 500ms, peers_, false), RunEnd::running);
+  EXPECT_EQ(core.state().plant_event, ReconnectEvent::none);
+  EXPECT_TRUE(core.state().plant_reconnect.waiting());
+  EXPECT_EQ(core.state().plant_reconnect.reconnections(), 0u);
+}
+
 }  // namespace
 }  // namespace exo
