@@ -14,6 +14,7 @@ packages=(
   dpkg-dev file   # cpack -G DEB: dpkg-shlibdeps reads the programs' library dependencies
   openssh-client openssh-server   # exo-launch's remote hosts; the multihost test runs its own sshd
   fastdds-tools iptables   # exo-launch's discovery_server (fastdds discovery); the multihost test blocks multicast
+  libnetfilter-queue-dev   # exo-packet-delayer (tests/support): the network fault test's delay and loss
 )
 
 missing=()
