@@ -243,6 +243,22 @@ void linger_for_monitor(const NodePresence& presence, std::chrono::duration<doub
   }
 }
 
+std::optional<std::string> silent_peer(const NodePresence& presence, const std::string& pinned_peer) {
+  // A match alone is no proof that samples flow (a reader of another DDS stack, or of another
+  // encoding, matches and then decodes nothing: docs/dds.md, "Wire contract"): the pinned peer's
+  // own status, decoded here, is.
+  const auto deadline = std::chrono::steady_clock::now() + pinned_status_wait;
+  while (!presence.peers().latest(pinned_peer) && std::chrono::steady_clock::now() < deadline &&
+         !rt::wait_for_stop(std::chrono::milliseconds(10))) {
+  }
+  if (presence.peers().latest(pinned_peer) || rt::stop_requested()) return std::nullopt;
+  return "the matched " + pinned_peer + " sent no status within " +
+         std::to_string(std::chrono::duration_cast<std::chrono::seconds>(pinned_status_wait).count()) +
+         " s of the match: not an exo " + pinned_peer +
+         ", or one whose samples cannot be decoded here (final XCDR1 types of this build: docs/dds.md, "
+         "\"Wire contract\"). Refusing to start";
+}
+
 std::optional<std::string> second_system_on_domain(const NodePresence& presence, const std::string& name,
                                                    const std::string& program, const std::string& pinned_peer) {
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(1);
@@ -253,6 +269,7 @@ std::optional<std::string> second_system_on_domain(const NodePresence& presence,
   while (!all_heard() && std::chrono::steady_clock::now() < give_up &&
          !rt::wait_for_stop(std::chrono::milliseconds(5))) {
   }
+  if (auto silent = silent_peer(presence, pinned_peer)) return silent;
   if (const auto other = presence.peers().other_sender(name, static_cast<std::int32_t>(getpid()))) {
     return "another " + program + " of device '" + presence.device() + "' (pid " + std::to_string(other->pid) +
            ", status writer " + to_string(other->source) + ") is on domain " + std::to_string(presence.domain_id()) +

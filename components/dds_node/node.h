@@ -143,13 +143,21 @@ class NodePresence final : public PeerDirectory {
 /// plant_status_silence_limit (a killed or stopped monitor is not waited for).
 void linger_for_monitor(const NodePresence& presence, std::chrono::duration<double> limit = std::chrono::seconds(10));
 
+/// How long after the match the pinned peer's first status may take (statuses go out on every
+/// state change and once a second; discovery of the status topic can trail the control topics').
+inline constexpr std::chrono::seconds pinned_status_wait{5};
+
+/// The refusal if `pinned_peer` (its status pinned to the matched endpoint's participant) sent no
+/// status within pinned_status_wait: a match alone does not start a process.
+std::optional<std::string> silent_peer(const NodePresence& presence, const std::string& pinned_peer);
+
 /// After the peers were pinned at the start: the refusal (a message) if the statuses show a second
 /// system on the domain: a status named `name` from another process (another pid), i.e. a second
 /// process of this role; or the pinned `pinned_peer` already in a run (its status counts samples
 /// processed or a run start), which it only is once its own peers were there, so this process
 /// would be a second one. Waits at most 1 s for the status of `pinned_peer` and one from every
 /// status writer matched (each process sends one as it starts, kept for late joiners: they arrive
-/// a moment after the endpoints matched).
+/// a moment after the endpoints matched). Also silent_peer()'s refusal for `pinned_peer`.
 std::optional<std::string> second_system_on_domain(const NodePresence& presence, const std::string& name,
                                                    const std::string& program, const std::string& pinned_peer);
 

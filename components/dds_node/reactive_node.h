@@ -115,6 +115,9 @@ int run_reactive_node(const ReactiveNodeIdentity& identity, const NodeOptions& o
     if (auto refused = second_system_on_domain(presence, identity.name, identity.program, process::plant)) {
       return refused;
     }
+    if (!identity.plant_is_upstream) {
+      if (auto refused = silent_peer(presence, identity.upstream)) return refused;
+    }
     core.accept_from(upstream);
     return std::nullopt;
   };

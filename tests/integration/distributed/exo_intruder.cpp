@@ -2,9 +2,10 @@
 // and lies to it, for spoof_test.sh: statuses "plant FINISHED" and "plant FAILED" from its own
 // participant, and measurements, estimates and sample-log batches with far-future seqs from its
 // own writers, for a given time. The observer, the controller and the monitor must ignore all of
-// it and count it.
+// it and count it. With --silent it only holds a sample-log writer and says nothing (no status,
+// no sample), for lone_process_test.sh: a monitor that matches it must not start on that alone.
 //
-//   exo-intruder --domain D --seconds S
+//   exo-intruder --domain D --seconds S [--silent]
 #include <chrono>
 #include <cstring>
 #include <iostream>
@@ -20,8 +21,17 @@ int main(int argc, char** argv) {
   int domain = 0;
   double seconds = 2.0;
   app.add_option("--domain", domain, "DDS domain id")->required();
+  bool silent = false;
   app.add_option("--seconds", seconds, "how long to keep sending")->check(CLI::PositiveNumber);
+  app.add_flag("--silent", silent, "only a sample-log writer, matched and silent: no status, no sample");
   CLI11_PARSE(app, argc, argv);
+  if (silent) {
+    exo::dds::DdsParticipant participant(exo::dds::ParticipantOptions::named("intruder", domain));
+    exo::dds::Writer<exo_msgs::SampleLogBatch> logs(participant, exo::dds::profile::sample_log_writer);
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    std::cout << "exo-intruder: silent for " << seconds << " s, " << logs.matched_count() << " reader(s) matched\n";
+    return 0;
+  }
 
   exo::dds::DdsParticipant participant(exo::dds::ParticipantOptions::named("intruder", domain));
   exo::dds::Writer<exo_msgs::ProcessStatus> statuses(participant, exo::dds::profile::status_writer);
