@@ -27,6 +27,13 @@ std::int64_t hop_or_unknown(std::int64_t later, std::int64_t earlier, const std:
   return hop < 0 ? 0 : hop;  // within the offset's uncertainty of zero
 }
 
+/// The difference of two offsets against the monitor's clock: the first's clock against the second's.
+std::optional<ClockOffset> between(const std::optional<ClockOffset>& to_peer, const std::optional<ClockOffset>& to_plant) {
+  if (!to_peer || !to_plant) return std::nullopt;
+  return ClockOffset{to_peer->offset_ns - to_plant->offset_ns, to_peer->uncertainty_ns + to_plant->uncertainty_ns,
+                     std::min(to_peer->exchanges, to_plant->exchanges), false};
+}
+
 /// `name`'s clock against the plant's as the monitor sees both.
 std::optional<ClockOffset> offset_to_plant(const PeerDirectory& peers, std::string_view name) {
   const auto peer = peers.latest(name);
@@ -35,11 +42,7 @@ std::optional<ClockOffset> offset_to_plant(const PeerDirectory& peers, std::stri
   const auto& a = peer->boot_id();
   const auto& b = plant->boot_id();
   if (a == b && a != decltype(a){}) return ClockOffset{0, 0, 0, true};
-  const auto to_peer = peers.clock_offset(name);
-  const auto to_plant = peers.clock_offset("plant");
-  if (!to_peer || !to_plant) return std::nullopt;
-  return ClockOffset{to_peer->offset_ns - to_plant->offset_ns, to_peer->uncertainty_ns + to_plant->uncertainty_ns,
-                     std::min(to_peer->exchanges, to_plant->exchanges), false};
+  return between(peers.clock_offset(name), peers.clock_offset("plant"));
 }
 
 bool ended_state(exo_msgs::ProcessState s) noexcept {
@@ -233,6 +236,9 @@ bool MonitorCore::live_line(Clock::time_point now, std::ostream& out) noexcept {
 void MonitorCore::update_clocks(const PeerDirectory& peers) {
   state_.clocks.observer = offset_to_plant(peers, "observer");
   state_.clocks.controller = offset_to_plant(peers, "controller");
+  state_.clocks.observer_exchanged = between(peers.exchanged_clock_offset("observer"), peers.exchanged_clock_offset("plant"));
+  state_.clocks.controller_exchanged =
+      between(peers.exchanged_clock_offset("controller"), peers.exchanged_clock_offset("plant"));
 }
 
 RunEnd MonitorCore::end_of_run(Clock::time_point now, const PeerDirectory& peers, bool stop_requested) noexcept {
@@ -359,11 +365,14 @@ RunSummary MonitorCore::summary(const PeerDirectory& peers, int domain_id, const
   }
   d.realtime_settings["monitor"] = realtime_settings;
 
-  const auto clock = [](const std::optional<ClockOffset>& o) {
-    return o ? ClockToPlant{true, o->same_clock, o->offset_ns, o->uncertainty_ns, o->exchanges} : ClockToPlant{};
+  const auto clock = [](const std::optional<ClockOffset>& o, const std::optional<ClockOffset>& exchanged) {
+    ClockToPlant c;
+    if (o) c = ClockToPlant{true, o->same_clock, o->offset_ns, o->uncertainty_ns, o->exchanges, std::nullopt};
+    if (exchanged) c.exchanged = std::pair{exchanged->offset_ns, exchanged->uncertainty_ns};
+    return c;
   };
-  d.observer_clock = clock(s.clocks.observer);
-  d.controller_clock = clock(s.clocks.controller);
+  d.observer_clock = clock(s.clocks.observer, s.clocks.observer_exchanged);
+  d.controller_clock = clock(s.clocks.controller, s.clocks.controller_exchanged);
   const LatencyLog& l = s.latency;
   d.latency = {l.loop.summary(),
                l.plant_to_observer.summary(),

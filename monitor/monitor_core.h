@@ -80,6 +80,10 @@ struct LatencyLog {
 struct HopClocks {
   std::optional<ClockOffset> observer;
   std::optional<ClockOffset> controller;
+  /// The same from the monitor's status exchanges alone, also on one host: there the true offset
+  /// is 0 and must lie within the bound (a check of the exchange itself).
+  std::optional<ClockOffset> observer_exchanged;
+  std::optional<ClockOffset> controller_exchanged;
 };
 
 struct MonitorState {

@@ -111,6 +111,9 @@ class NodePresence final : public PeerDirectory {
   [[nodiscard]] std::optional<ClockOffset> clock_offset(std::string_view name) const override {
     return peers_.clock_offset(std::string(name));
   }
+  [[nodiscard]] std::optional<ClockOffset> exchanged_clock_offset(std::string_view name) const override {
+    return peers_.exchanged_clock_offset(std::string(name));
+  }
   /// Statuses the transport refused to send (also counted in every status's failed_writes).
   [[nodiscard]] std::uint64_t failed_status_writes() const noexcept { return failed_status_writes_.load(); }
   /// Waits until every named peer reported RUNNING (or later); false on timeout or stop signal.

@@ -55,6 +55,9 @@ class InMemoryPeers final : public PeerDirectory {
     return statuses_.clock_offset(std::string(name));
   }
   void set_clock_offset(const std::string& name, const ClockOffset& offset) { offsets_[name] = offset; }
+  [[nodiscard]] std::optional<ClockOffset> exchanged_clock_offset(std::string_view name) const override {
+    return statuses_.exchanged_clock_offset(std::string(name));
+  }
 
   /// Sets the status of peer `name` (its process_name is filled in), from no particular sender.
   void set(const std::string& name, exo_msgs::ProcessStatus status, const SampleSource& source = {}) {

@@ -62,6 +62,13 @@ std::optional<ClockOffset> PeerStatuses::clock_offset(const std::string& name) c
   return clock->second.estimate();
 }
 
+std::optional<ClockOffset> PeerStatuses::exchanged_clock_offset(const std::string& name) const {
+  std::lock_guard lock(mutex_);
+  const auto clock = clocks_.find(name);
+  if (clock == clocks_.end()) return std::nullopt;
+  return clock->second.estimate();
+}
+
 std::array<exo_msgs::StatusEcho, 4> PeerStatuses::echoes() const {
   std::lock_guard lock(mutex_);
   std::array<exo_msgs::StatusEcho, 4> out{};

@@ -62,6 +62,9 @@ class PeerStatuses {
   /// `name`'s clock against this process's (clock_offset.h): exactly zero on one host, else the
   /// two-way estimate from the echoes; nullopt before `name` echoed one of this process's statuses.
   [[nodiscard]] std::optional<ClockOffset> clock_offset(const std::string& name) const;
+  /// The two-way estimate alone, also where the boot ids say one clock (a check of the exchange:
+  /// there the true offset is 0); nullopt before an exchange.
+  [[nodiscard]] std::optional<ClockOffset> exchanged_clock_offset(const std::string& name) const;
   /// What this process's next status echoes: the newest status of each echo role, and when it came.
   [[nodiscard]] std::array<exo_msgs::StatusEcho, 4> echoes() const;
   /// Statuses ignored because they named a pinned process from another participant.

@@ -74,6 +74,8 @@ class PeerDirectory {
   [[nodiscard]] virtual std::uint64_t spoofed_statuses() const = 0;
   /// `name`'s clock against this process's (peer − this; clock_offset.h), nullopt if not known yet.
   [[nodiscard]] virtual std::optional<ClockOffset> clock_offset(std::string_view name) const = 0;
+  /// The two-way estimate alone, also on one host (PeerStatuses::exchanged_clock_offset).
+  [[nodiscard]] virtual std::optional<ClockOffset> exchanged_clock_offset(std::string_view name) const = 0;
 
   [[nodiscard]] std::optional<exo_msgs::ProcessState> state(std::string_view name) const {
     if (const auto s = latest(name)) return s->state();

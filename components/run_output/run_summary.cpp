@@ -152,9 +152,15 @@ void add_distributed(nlohmann::json& summary, const DistributedFigures& d, const
                                  "the offset in clocks (exact on one host, else within its uncertainty); the loop "
                                  "round trip uses the plant's clock only"}};
   const auto clock = [](const ClockToPlant& c) -> nlohmann::json {
-    if (!c.known) return {{"known", false}};
-    return {{"known", true}, {"same_clock_as_plant", c.same_clock}, {"offset_to_plant_ns", c.offset_ns},
-            {"uncertainty_ns", c.uncertainty_ns}, {"exchanges", c.exchanges}};
+    nlohmann::json out = {{"known", c.known}};
+    if (c.known) {
+      out.update({{"same_clock_as_plant", c.same_clock}, {"offset_to_plant_ns", c.offset_ns},
+                  {"uncertainty_ns", c.uncertainty_ns}, {"exchanges", c.exchanges}});
+    }
+    // The exchange's own estimate; with the same clock the true offset is 0, within it.
+    out["exchanged_offset_ns"] = c.exchanged ? nlohmann::json(c.exchanged->first) : nlohmann::json();
+    out["exchanged_uncertainty_ns"] = c.exchanged ? nlohmann::json(c.exchanged->second) : nlohmann::json();
+    return out;
   };
   summary["clocks"] = {{"observer", clock(d.observer_clock)}, {"controller", clock(d.controller_clock)}};
 }

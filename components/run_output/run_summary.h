@@ -152,6 +152,8 @@ struct ClockToPlant {
   std::int64_t offset_ns = 0;
   std::int64_t uncertainty_ns = 0;
   std::uint64_t exchanges = 0;
+  /// From the status exchanges alone (offset, uncertainty), also where the clock is the same.
+  std::optional<std::pair<std::int64_t, std::int64_t>> exchanged;
 };
 
 struct DistributedFigures {

@@ -247,6 +247,19 @@ s = json.load(open(sys.argv[1]))
 loop = s["latency"]["loop_round_trip"]
 print(f"  loop round trip p50 {loop['p50_us']:.0f} µs, p99 {loop['p99_us']:.0f} µs; plant deadline misses "
       f"{s['plant']['deadline_misses']} of {s['plant']['samples']}; monitor lost {s['monitor']['lost_samples']}")
+# The namespaces share this machine's clock (one boot id): the hops are exact. The two-way
+# exchange through the statuses (over the bridge) must agree: its bound contains the true 0.
+for name in ("observer", "controller"):
+    c = s["clocks"][name]
+    if not c["known"] or not c["same_clock_as_plant"]:
+        sys.exit(f"clocks.{name}: {c}: the namespaces share one clock")
+    off, unc = c["exchanged_offset_ns"], c["exchanged_uncertainty_ns"]
+    if off is None:
+        sys.exit(f"clocks.{name}: no status exchange in the run")
+    print(f"  {name}'s clock against the plant's from the status exchange: {off / 1e3:+.1f} ± {unc / 1e3:.1f} µs "
+          f"(true: 0, one clock)")
+    if abs(off) > unc:
+        sys.exit(f"clocks.{name}: the exchange puts the offset at {off} ± {unc} ns, which excludes the true 0")
 PY
 
 # --- the stop sequence reaches the remote process ----------------------------------------------
