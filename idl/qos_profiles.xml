@@ -15,6 +15,10 @@
       <transport_descriptor>
         <transport_id>exo_udp</transport_id>
         <type>UDPv4</type>
+        <!-- Within a 1500-byte MTU (1472 bytes of UDP payload): Fast DDS fragments a larger
+             sample (the 64 KB sample log) itself, so no datagram is IP-fragmented and a lost
+             frame costs one fragment's repair, not a 64 KB datagram's (docs/launch.md, "Network"). -->
+        <maxMessageSize>1400</maxMessageSize>
       </transport_descriptor>
     </transport_descriptors>
 

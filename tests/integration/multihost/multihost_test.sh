@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # exo-launch across hosts, with a real OpenSSH server: three network namespaces (a, b, c) on a
-# bridge (MTU 9000: see MTU below), one sshd in b and one in c (a throwaway host key, user key and
+# bridge (MTU 1500: see MTU below), one sshd in b and one in c (a throwaway host key, user key and
 # authorized_keys), and exo-launch in a with three_hosts.yaml: the plant local in a, the observer
 # and the controller over ssh in b, the monitor in c. Checks, in order:
 #   - --dry-run prints each host's pre-flight and each process's exact ssh command, starts nothing;
-#   - lockstep: the monitor's series.csv (written in c) equals exo-sim's byte for byte;
+#   - lockstep: the monitor's series.csv (written in c) equals exo-sim's byte for byte, and c
+#     reassembled no IP fragment (the QoS's datagrams fit a 1500-byte frame);
 #   - real time at 1 kHz, a 3 s copy of nominal: exit 0, the figures printed;
 #   - SIGINT to exo-launch: SIGINT, SIGTERM and SIGKILL reach two shells on b, which report them;
 #   - exo-launch SIGKILLed with those shells running: the one ignoring SIGTERM is gone within 5 s;
@@ -41,11 +42,10 @@ SUBNET="10.213.$(($$ % 250))"       # a /24 of its own per test run
 NAMESPACES=()
 SSHD_PIDS=()
 BRIDGE=""
-# Jumbo frames, as on a dedicated control network. With 1500 the lockstep sample log (64 KB UDP
-# datagrams, IP-fragmented) overflows the monitor's socket receive buffer (UDP RcvbufErrors in
-# its namespace) and the reliable repair stalls the run for up to seconds (docs/launch.md,
-# "Network"): EXO_MULTIHOST_MTU=1500 reproduces it.
-MTU=${EXO_MULTIHOST_MTU:-9000}
+# An ordinary Ethernet MTU. The QoS caps every UDP datagram at 1400 bytes (idl/qos_profiles.xml),
+# so the 64 KB lockstep sample-log batches go as RTPS fragments, never IP-fragmented (checked
+# after the lockstep run: docs/launch.md, "Network"). EXO_MULTIHOST_MTU overrides (e.g. 9000).
+MTU=${EXO_MULTIHOST_MTU:-1500}
 declare -A ADDRESS=([a]="$SUBNET.1" [b]="$SUBNET.2" [c]="$SUBNET.3")
 
 # Every process of the test's namespaces (pids; the namespaces share this pid namespace).
@@ -221,6 +221,10 @@ for p in plant observer controller monitor; do  # each ends on its own at the ru
     { show lockstep; fail "$p did not end with exit 0"; }
 done
 expect_no_exo_left "the lockstep run"
+# The sample log reached the monitor in c in whole frames: no datagram needed IP reassembly.
+reassemblies=$(in_ns c awk '$1 == "Ip:" && !n { for (i = 2; i <= NF; ++i) if ($i == "ReasmReqds") f = i; n = 1; next }
+  $1 == "Ip:" { print $f }' /proc/net/snmp)
+[ "$reassemblies" = 0 ] || { drop_counters; fail "the monitor's namespace reassembled $reassemblies IP fragments at MTU $MTU: a datagram larger than the frame (the QoS's maxMessageSize)"; }
 log "lockstep through three hosts: series.csv, chattering files and metrics equal exo-sim's ($(wc -l < "$WORK/sim/series.csv") lines, $((SECONDS - t0)) s)"
 grep -E "exo-plant: finished|loop round trip p50" "$WORK/lockstep.all" | sed 's/^/  /'
 drop_counters

@@ -7,7 +7,7 @@
 
 TAG="exonf$$"                       # <= 12 characters: interface names stay within 15
 SUBNET="10.214.$(($$ % 250))"       # a /24 of its own per test run
-MTU=${EXO_MULTIHOST_MTU:-9000}      # jumbo frames, as multihost_test.sh explains
+MTU=${EXO_MULTIHOST_MTU:-1500}      # an ordinary Ethernet MTU, as multihost_test.sh explains
 NAMESPACES=()
 BRIDGE=""
 declare -A ADDRESS=()
