@@ -76,14 +76,21 @@ int main(int argc, char** argv) {
     exo::MonitorCore core(scenario, settings, folder, counters);
 
     exo::dds::DdsParticipant participant(exo::participant_options("monitor", options));
+    exo::NodePresence presence(participant, "monitor", counters);
+    presence.set_realtime_settings(exo::rt::describe(rt_report));
+    // A reliable reader that joins a running lockstep log and leaves again was seen to stall that
+    // run for good (Fast DDS 2.9, data-sharing): a second monitor of this device is refused from
+    // the statuses before it subscribes to the log (the check after the match below stays).
+    if (const auto refused = exo::another_of_this_role(presence, "monitor", "exo-monitor", std::chrono::milliseconds(500))) {
+      std::cerr << "exo-monitor: error: " << *refused << "\n";
+      return exo::exit_codes::peers_missing;
+    }
     exo::Mailbox<exo::SourcedBatch> batch_box;
     std::atomic<bool> logging_stopped{false};  // monitor_run.h MonitorRun::logging_stopped
     exo::dds::Reader<exo_msgs::SampleLogBatch> logs(
         participant, profiles.log_reader, [&](const exo_msgs::SampleLogBatch& b, const exo::SampleSource& source) {
           if (!logging_stopped.load(std::memory_order_relaxed)) batch_box.push({b, source});
         });
-    exo::NodePresence presence(participant, "monitor", counters);
-    presence.set_realtime_settings(exo::rt::describe(rt_report));
     std::optional<exo::MonitorEStop> estop;
     if (estop_options.any()) estop.emplace(participant, estop_options, scenario.reference, std::cout);
 

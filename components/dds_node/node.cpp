@@ -259,6 +259,24 @@ std::optional<std::string> silent_peer(const NodePresence& presence, const std::
          "\"Wire contract\"). Refusing to start";
 }
 
+std::optional<std::string> another_of_this_role(const NodePresence& presence, const std::string& name,
+                                                const std::string& program, std::chrono::milliseconds wait) {
+  const auto give_up = std::chrono::steady_clock::now() + wait;
+  const auto all_heard = [&] {
+    return presence.status_writers_matched() > 1 &&
+           presence.peers().sender_count() >= static_cast<std::size_t>(presence.status_writers_matched());
+  };
+  while (!all_heard() && std::chrono::steady_clock::now() < give_up &&
+         !rt::wait_for_stop(std::chrono::milliseconds(5))) {
+  }
+  if (const auto other = presence.peers().other_sender(name, static_cast<std::int32_t>(getpid()))) {
+    return "another " + program + " of device '" + presence.device() + "' (pid " + std::to_string(other->pid) +
+           ", status writer " + to_string(other->source) + ") is on domain " + std::to_string(presence.domain_id()) +
+           ": a second system? Refusing to start";
+  }
+  return std::nullopt;
+}
+
 std::optional<std::string> second_system_on_domain(const NodePresence& presence, const std::string& name,
                                                    const std::string& program, const std::string& pinned_peer) {
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(1);
@@ -269,12 +287,8 @@ std::optional<std::string> second_system_on_domain(const NodePresence& presence,
   while (!all_heard() && std::chrono::steady_clock::now() < give_up &&
          !rt::wait_for_stop(std::chrono::milliseconds(5))) {
   }
+  if (auto other = another_of_this_role(presence, name, program, std::chrono::milliseconds(0))) return other;
   if (auto silent = silent_peer(presence, pinned_peer)) return silent;
-  if (const auto other = presence.peers().other_sender(name, static_cast<std::int32_t>(getpid()))) {
-    return "another " + program + " of device '" + presence.device() + "' (pid " + std::to_string(other->pid) +
-           ", status writer " + to_string(other->source) + ") is on domain " + std::to_string(presence.domain_id()) +
-           ": a second system? Refusing to start";
-  }
   if (const auto peer = presence.peers().latest(pinned_peer);
       peer && (peer->samples_processed() > 0 || peer->run_start_ns() != 0)) {
     return "the matched " + pinned_peer + " of device '" + presence.device() + "' (pid " +

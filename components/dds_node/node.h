@@ -150,6 +150,12 @@ void linger_for_monitor(const NodePresence& presence, std::chrono::duration<doub
 /// state change and once a second; discovery of the status topic can trail the control topics').
 inline constexpr std::chrono::seconds pinned_status_wait{5};
 
+/// The refusal if the statuses heard within `wait` (or once every matched status writer other than
+/// this process's own was heard) show another process of role `name` (another pid) on the domain:
+/// for a check before this process subscribes to anything it could disturb.
+std::optional<std::string> another_of_this_role(const NodePresence& presence, const std::string& name,
+                                                const std::string& program, std::chrono::milliseconds wait);
+
 /// The refusal if `pinned_peer` (its status pinned to the matched endpoint's participant) sent no
 /// status within pinned_status_wait: a match alone does not start a process.
 std::optional<std::string> silent_peer(const NodePresence& presence, const std::string& pinned_peer);
