@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iterator>
 #include <map>
 #include <set>
@@ -44,8 +45,14 @@ wait "$p"; r=$?
 kill "$w" 2> /dev/null
 exit $r)sh";
 
-/// The pre-flight: the working directories (before --), then the commands. One line per finding.
+/// The pre-flight: the working directories (before --), then the commands. One line per finding,
+/// and one "host" line of what the host offers a real-time process and its clock (reported, not judged).
 constexpr std::string_view kPreflightScript = R"sh(command -v setsid > /dev/null 2>&1 || echo nosetsid
+echo "host uid=$(id -u 2>/dev/null || echo ?) rtprio=$(ulimit -r 2>/dev/null || echo ?)\
+ memlock=$(ulimit -l 2>/dev/null || echo ?)\
+ clocksource=$(cat /sys/devices/system/clocksource/clocksource0/current_clocksource 2>/dev/null || echo ?)\
+ ntp_synchronized=$(timedatectl show -p NTPSynchronized --value 2>/dev/null || echo unknown)\
+ boot_id=$(cat /proc/sys/kernel/random/boot_id 2>/dev/null || echo ?)"
 env --default-signal=INT,QUIT --ignore-signal=PIPE true > /dev/null 2>&1 || echo noenvdefault
 while [ "$1" != -- ]; do [ -d "$1" ] || echo "nodir $1"; shift; done; shift
 for c do
@@ -254,6 +261,32 @@ std::vector<std::string> ssh_argv(const HostSpec& host, const std::string& remot
   return argv;
 }
 
+namespace {
+
+/// One line of what `host` offers: real-time rights (root, or the RLIMIT_RTPRIO and RLIMIT_MEMLOCK
+/// its processes get), its clock source and NTP state, and whether it shares this host's clock
+/// (the same boot id: hop latencies are then exact, docs/dds.md "Clocks across hosts").
+void print_host_report(const HostSpec& host, const std::string& fields) {
+  std::map<std::string, std::string> f;
+  std::istringstream words(fields);
+  for (std::string word; words >> word;) {
+    const std::size_t eq = word.find('=');
+    if (eq != std::string::npos) f[word.substr(0, eq)] = word.substr(eq + 1);
+  }
+  std::string own_boot;
+  std::ifstream("/proc/sys/kernel/random/boot_id") >> own_boot;
+  const std::string rt = f["uid"] == "0" ? "root (SCHED_FIFO and mlock allowed)"
+                                         : fmt::format("rtprio {}, memlock {}", f["rtprio"], f["memlock"]);
+  const std::string clock = !own_boot.empty() && f["boot_id"] == own_boot
+                                ? "this host's clock (the same boot)"
+                                : "another clock (hop latencies are corrected by the estimated offset)";
+  fmt::print("exo-launch: {}: real time: {}; clock source {}, NTP synchronized {}; {}\n", describe(host), rt,
+             f["clocksource"], f["ntp_synchronized"], clock);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
 std::vector<std::string> preflight_remote_hosts(const LaunchPlan& plan, std::string_view own_identity,
                                                 bool show_commands) {
   std::vector<const ProcessSpec*> specs;
@@ -351,6 +384,8 @@ std::vector<std::string> preflight_remote_hosts(const LaunchPlan& plan, std::str
                 fmt::format("'{}' {} on {}", rest, kind == "missing" ? "does not exist" : "is not an executable file",
                             describe(host)));
         }
+      } else if (kind == "host") {
+        print_host_report(host, rest);
       } else if (kind == "version") {
         const std::size_t split = rest.find(' ');
         const std::string program = rest.substr(0, split);

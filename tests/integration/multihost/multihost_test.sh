@@ -3,7 +3,8 @@
 # bridge (MTU 1500: see MTU below), one sshd in b and one in c (a throwaway host key, user key and
 # authorized_keys), and exo-launch in a with three_hosts.yaml: the plant local in a, the observer
 # and the controller over ssh in b, the monitor in c. Checks, in order:
-#   - --dry-run prints each host's pre-flight and each process's exact ssh command, starts nothing;
+#   - --dry-run prints each host's pre-flight, what each host offers (real-time rights, clock source,
+#     NTP, the same clock as this host) and each process's exact ssh command, starts nothing;
 #   - lockstep: the monitor's series.csv (written in c) equals exo-sim's byte for byte, and c
 #     reassembled no IP fragment (the QoS's datagrams fit a 1500-byte frame);
 #   - real time at 1 kHz, a 3 s copy of nominal: exit 0, the figures printed;
@@ -195,6 +196,13 @@ launch dry-run --dry-run
 [ "$RC_LAUNCH" -eq 0 ] || { show dry-run; fail "--dry-run exited $RC_LAUNCH"; }
 for x in b c; do
   grep -q "^pre-flight of host $x:" "$WORK/dry-run.out" || { show dry-run; fail "--dry-run prints no pre-flight of host $x"; }
+  # What each host offers (real-time rights, clock); the namespaces share this machine's boot.
+  line=$(grep "^exo-launch: host '$x' " "$WORK/dry-run.out") || { show dry-run; fail "the pre-flight reports nothing of host $x"; }
+  log "$line"
+  case $line in
+    *"real time: root"*"clock source "*"this host's clock (the same boot)"*) ;;
+    *) fail "host $x's report does not give root, its clock source and the shared clock: $line" ;;
+  esac
 done
 for p in observer controller monitor; do
   grep -A1 "^  $p: host " "$WORK/dry-run.out" | grep -q "^    ssh -o BatchMode=yes -o StrictHostKeyChecking=yes " ||
