@@ -2,7 +2,8 @@
 # exo-launch across hosts, with a real OpenSSH server: three network namespaces (a, b, c) on a
 # bridge (MTU 1500: see MTU below), one sshd in b and one in c (a throwaway host key, user key and
 # authorized_keys), and exo-launch in a with three_hosts.yaml: the plant local in a, the observer
-# and the controller over ssh in b, the monitor in c. Checks, in order:
+# and the controller over ssh in b, the monitor in c; b and c run the installed layout (cmake
+# --install into a prefix), a the build tree. Checks, in order:
 #   - --dry-run prints each host's pre-flight, what each host offers (real-time rights, clock source,
 #     NTP, the same clock as this host) and each process's exact ssh command, starts nothing;
 #   - lockstep: the monitor's series.csv (written in c) equals exo-sim's byte for byte, and c
@@ -145,9 +146,16 @@ done
 log "sshd listening in b and c (pids ${SSHD_PIDS[*]}), reachable from a"
 
 IDENTITY=$("$BIN/exo-launch" --version)
+# The remote hosts run the installed layout (cmake --install: bin/, share/exo/ with the QoS file),
+# as a host set up from the Debian package does; the launcher's host runs the build tree.
+PREFIX="$WORK/installed"
+cmake --install "$BIN/.." --prefix "$PREFIX" > "$WORK/install.log" 2>&1 || { cat "$WORK/install.log"; fail "cmake --install failed"; }
+[ -x "$PREFIX/bin/exo-observer" ] && [ -f "$PREFIX/share/exo/qos_profiles.xml" ] ||
+  fail "cmake --install left no bin/exo-observer or share/exo/qos_profiles.xml under $PREFIX"
+log "installed layout for the remote hosts: $PREFIX ($(ls "$PREFIX/bin" | wc -l) programs)"
 SETS=(--set "address_b=${ADDRESS[b]}" --set "address_c=${ADDRESS[c]}" --set "user=$USER_NAME"
   --set "identity_file=$KEYS/id_user" --set "known_hosts_file=$KEYS/known_hosts" --set "work_dir=$WORK"
-  --set "bin_dir=$BIN" --set "build_dir=$BIN" --set "domain_id=$d")
+  --set "bin_dir=$PREFIX/bin" --set "build_dir=$BIN" --set "domain_id=$d")
 # launch NAME ARGS...: exo-launch in namespace a, output to $WORK/NAME.out/.err, exit code in RC_LAUNCH.
 launch() {
   local name=$1
