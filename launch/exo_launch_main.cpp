@@ -49,6 +49,16 @@ std::vector<std::string> check_plan(const exo::launch::LaunchPlan& plan, bool sh
   for (auto& error : exo::launch::preflight_remote_hosts(plan, kBuildIdentity, show_commands)) {
     errors.push_back(std::move(error));
   }
+  // Another run of the device on the domain would meet this one's processes (they refuse at
+  // their start, one by one): said once, before anything starts.
+  if (errors.empty()) {
+    std::string note;
+    if (const auto in_use = exo::launch::domain_in_use(plan, std::filesystem::read_symlink("/proc/self/exe"), note)) {
+      errors.push_back(fmt::format("{}: {}", plan.source_path, *in_use));
+    } else if (!note.empty() && show_commands) {
+      fmt::print("domain: {}\n", note);
+    }
+  }
   return errors;
 }
 

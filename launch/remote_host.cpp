@@ -405,4 +405,44 @@ std::vector<std::string> preflight_remote_hosts(const LaunchPlan& plan, std::str
   return errors;
 }
 
+std::optional<std::string> domain_in_use(const LaunchPlan& plan, const std::filesystem::path& launcher_path,
+                                         std::string& note) {
+  std::string domain;
+  std::string device = "exo";
+  std::vector<std::string> transport;
+  bool exo_program = false;
+  for (const auto& spec : plan.processes) {
+    if (std::filesystem::path(spec.command).filename().string().rfind("exo-", 0) != 0) continue;
+    exo_program = true;
+    for (std::size_t i = 0; i + 1 < spec.args.size(); ++i) {
+      const std::string& option = spec.args[i];
+      const std::string& value = spec.args[i + 1];
+      if (option == "--domain" && domain.empty()) domain = value;
+      if (option == "--device") device = value;
+      if (option == "--transport" && transport.empty()) transport = {"--transport", value};
+      if (option == "--discovery-server") {
+        note = "not checked: the processes discover through a discovery server, not up before they start";
+        return std::nullopt;
+      }
+    }
+  }
+  if (!exo_program) return std::nullopt;
+  const std::filesystem::path doctor = launcher_path.parent_path() / "exo-doctor";
+  if (::access(doctor.c_str(), X_OK) != 0) {
+    note = fmt::format("not checked: no {}", doctor.string());
+    return std::nullopt;
+  }
+  std::vector<std::string> argv{doctor.string(), "--domain-free", "--device", device, "--listen-ms", "1000"};
+  if (!domain.empty()) argv.insert(argv.end(), {"--domain", domain});
+  argv.insert(argv.end(), transport.begin(), transport.end());
+  const Captured run = run_captured(doctor.string(), argv, 15.0);
+  const std::string said = last_line(run.out.empty() ? run.err : run.out);
+  if (run.timed_out || !WIFEXITED(run.wait_status) || WEXITSTATUS(run.wait_status) > 1) {
+    return fmt::format("the domain could not be checked ({}): {}", shell_join(argv), said);
+  }
+  if (WEXITSTATUS(run.wait_status) == 1) return said;
+  note = said;
+  return std::nullopt;
+}
+
 }  // namespace exo::launch

@@ -17,7 +17,9 @@
 /// are there, and every exo
 /// program (a command named exo-*) prints the launcher's own build identity for --version.
 
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -40,5 +42,13 @@ std::vector<std::string> ssh_argv(const HostSpec& host, const std::string& remot
 /// "exo <version> idl <hash>". With `show_commands`, prints each host's pre-flight command.
 std::vector<std::string> preflight_remote_hosts(const LaunchPlan& plan, std::string_view own_identity,
                                                 bool show_commands);
+
+/// The pre-flight's look at the domain: the refusal if exo processes of the plan's device (the
+/// exo programs' --device, default exo) are already on its domain (their --domain, else
+/// $EXO_DOMAIN_ID, else 0), from `exo-doctor --domain-free` beside `launcher_path`. nullopt if
+/// free, or if it cannot be asked (no exo program in the plan, no exo-doctor there, or a
+/// discovery server, which is not up yet); `note` then says why it was not asked.
+std::optional<std::string> domain_in_use(const LaunchPlan& plan, const std::filesystem::path& launcher_path,
+                                         std::string& note);
 
 }  // namespace exo::launch

@@ -106,6 +106,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(100, 60000))
       ->capture_default_str();
   app.add_flag("--no-scan", no_scan, "do not join the domain (local checks only)");
+  bool domain_free = false;
+  app.add_flag("--domain-free", domain_free,
+               "only this: is the domain free of exo processes of --device? One line; exit 0 free, 1 in use "
+               "(exo-launch's pre-flight)");
   app.add_option("--device", device, "the device of the run to check for: other devices' processes are no conflict");
   exo::add_transport_options(app, transport, discovery_server);
   try {
@@ -121,6 +125,22 @@ int main(int argc, char** argv) {
   }
 
   using namespace exo::doctor;
+  if (domain_free) {
+    try {
+      const int d = exo::dds::resolve_domain_id(domain);
+      exo::dds::ParticipantOptions options = exo::dds::ParticipantOptions::named("exo-doctor", d);
+      options.qos_file = qos_file;
+      options.transport = transport;
+      options.discovery_server = discovery_server;
+      const auto scan = exo::dds::scan_participants(options, std::chrono::milliseconds(listen_ms));
+      const Finding who = judge_domain(d, scan, exo::dds::build_identity(), local_ipv4(), device).front();
+      std::cout << "exo-doctor: " << who.detail << (who.fix.empty() ? "" : " (" + who.fix + ")") << "\n" << std::flush;
+      return who.verdict == Verdict::ok ? 0 : 1;
+    } catch (const std::exception& e) {
+      std::cerr << "exo-doctor: error: could not join the domain: " << e.what() << "\n";
+      return 2;
+    }
+  }
   std::vector<Finding> findings;
   const auto rt_runtime = first_line(read_file("/proc/sys/kernel/sched_rt_runtime_us"));
   findings.push_back(judge_realtime(fifo_allowed(), rt_runtime.empty() ? std::nullopt : std::optional<long>(std::stol(rt_runtime))));

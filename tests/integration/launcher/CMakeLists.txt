@@ -20,7 +20,8 @@ set(exo_launcher_cases
   RunEndsWhenTheTerminalProcessExits=terminal
   LeftoverDescendantsAreStoppedAtTheEnd=leftovers
   StaleFastDdsShmFilesOfTheRunAreRemoved=shm
-  TransportAndDiscoveryServerReachTheExoPrograms=transport)
+  TransportAndDiscoveryServerReachTheExoPrograms=transport
+  ADomainInUseByTheDeviceIsRefusedBeforeAnythingStarts=domain_in_use)
 
 foreach(entry IN LISTS exo_launcher_cases)
   string(REPLACE "=" ";" pair "${entry}")

@@ -290,6 +290,34 @@ case "$CASE" in
     expect_line "$WORK/err" "processes[0].command: '$WORK/nonexistent/exo-plant' does not exist"
     ;;
 
+  domain_in_use)
+    # A real exo-plant of device exo already waits on the domain: exo-launch's pre-flight
+    # (exo-doctor --domain-free beside it) refuses the run before anything starts, naming it; the
+    # same run for another device, or on another domain, goes ahead.
+    mkdir -p "$WORK/bin"
+    for exe in exo-plant exo-observer exo-controller exo-monitor; do
+      printf '#!/bin/sh\necho "%s $*"\n' "$exe" >"$WORK/bin/$exe"
+      chmod +x "$WORK/bin/$exe"
+    done
+    domain=$((100 + $$ % 100))
+    bin_dir=$(dirname "$LAUNCH")
+    "$bin_dir/exo-plant" "$HERE/../../../scenarios/nominal.yaml" --domain "$domain" --peer-timeout 12 \
+      >"$WORK/plant.log" 2>&1 &
+    plant_pid=$!
+    sleep 1
+    local_file="$HERE/../../../launch/local.yaml"
+    run_launch "$local_file" --set "build_dir=$WORK/bin" --set domain_id="$domain"
+    expect_rc 2 "$RC"
+    expect_line "$WORK/err" "domain $domain is in use by device 'exo'"
+    echo "refused: $(cat "$WORK/err")"
+    ! grep -q '^\[plant' "$WORK/out" || fail "a process started on a domain in use"
+    run_launch "$local_file" --set "build_dir=$WORK/bin" --set domain_id="$domain" --set device=other
+    expect_rc 0 "$RC"
+    kill "$plant_pid" 2>/dev/null; wait "$plant_pid" 2>/dev/null
+    run_launch "$local_file" --set "build_dir=$WORK/bin" --set domain_id="$domain"
+    expect_rc 0 "$RC"
+    ;;
+
   transport)
     # transport / discovery_server: the options reach the exo programs (and only those), the
     # server (a stand-in fastdds) starts first and is stopped once the others have exited.
