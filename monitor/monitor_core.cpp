@@ -365,14 +365,7 @@ RunSummary MonitorCore::summary(const PeerDirectory& peers, int domain_id, const
   }
   d.realtime_settings["monitor"] = realtime_settings;
 
-  const auto clock = [](const std::optional<ClockOffset>& o, const std::optional<ClockOffset>& exchanged) {
-    ClockToPlant c;
-    if (o) c = ClockToPlant{true, o->same_clock, o->offset_ns, o->uncertainty_ns, o->exchanges, std::nullopt};
-    if (exchanged) c.exchanged = std::pair{exchanged->offset_ns, exchanged->uncertainty_ns};
-    return c;
-  };
-  d.observer_clock = clock(s.clocks.observer, s.clocks.observer_exchanged);
-  d.controller_clock = clock(s.clocks.controller, s.clocks.controller_exchanged);
+  d.clocks = s.clocks;
   const LatencyLog& l = s.latency;
   d.latency = {l.loop.summary(),
                l.plant_to_observer.summary(),

@@ -74,18 +74,6 @@ struct LatencyLog {
       controller_to_plant, loop;
 };
 
-/// The observer's and the controller's clocks against the plant's (peer − plant), which the
-/// hops' stamps need: exact on one host, else estimated (clock_offset.h); nullopt while unknown
-/// (then the hops that need it are counted as unknown).
-struct HopClocks {
-  std::optional<ClockOffset> observer;
-  std::optional<ClockOffset> controller;
-  /// The same from the monitor's status exchanges alone, also on one host: there the true offset
-  /// is 0 and must lie within the bound (a check of the exchange itself).
-  std::optional<ClockOffset> observer_exchanged;
-  std::optional<ClockOffset> controller_exchanged;
-};
-
 struct MonitorState {
   using Clock = std::chrono::steady_clock;
   HopClocks clocks;

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "exo_msgs/exo.h"
-#include "process_support/clock_offset.h"
+#include "metrics/clock_offset.h"
 #include "process_support/transport.h"
 
 namespace exo {

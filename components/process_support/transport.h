@@ -13,7 +13,7 @@
 #include <string_view>
 
 #include "exo_msgs/exo.h"
-#include "process_support/clock_offset.h"
+#include "metrics/clock_offset.h"
 
 namespace exo {
 

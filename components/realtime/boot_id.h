@@ -1,7 +1,7 @@
 #pragma once
 /// Which boot of which host this process runs on: processes with the same boot id read the same
 /// CLOCK_MONOTONIC (network namespaces and containers of one host included), so their stamps
-/// compare directly; others need a clock offset (process_support/clock_offset.h).
+/// compare directly; others need a clock offset (metrics/clock_offset.h).
 
 #include <array>
 #include <cstdint>

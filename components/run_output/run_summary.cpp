@@ -151,18 +151,19 @@ void add_distributed(nlohmann::json& summary, const DistributedFigures& d, const
                         {"note", "each hop is the difference of two processes' CLOCK_MONOTONIC stamps, corrected by "
                                  "the offset in clocks (exact on one host, else within its uncertainty); the loop "
                                  "round trip uses the plant's clock only"}};
-  const auto clock = [](const ClockToPlant& c) -> nlohmann::json {
-    nlohmann::json out = {{"known", c.known}};
-    if (c.known) {
-      out.update({{"same_clock_as_plant", c.same_clock}, {"offset_to_plant_ns", c.offset_ns},
-                  {"uncertainty_ns", c.uncertainty_ns}, {"exchanges", c.exchanges}});
+  const auto clock = [](const std::optional<ClockOffset>& c, const std::optional<ClockOffset>& exchanged) {
+    nlohmann::json out = {{"known", c.has_value()}};
+    if (c) {
+      out.update({{"same_clock_as_plant", c->same_clock}, {"offset_to_plant_ns", c->offset_ns},
+                  {"uncertainty_ns", c->uncertainty_ns}, {"exchanges", c->exchanges}});
     }
     // The exchange's own estimate; with the same clock the true offset is 0, within it.
-    out["exchanged_offset_ns"] = c.exchanged ? nlohmann::json(c.exchanged->first) : nlohmann::json();
-    out["exchanged_uncertainty_ns"] = c.exchanged ? nlohmann::json(c.exchanged->second) : nlohmann::json();
+    out["exchanged_offset_ns"] = exchanged ? nlohmann::json(exchanged->offset_ns) : nlohmann::json();
+    out["exchanged_uncertainty_ns"] = exchanged ? nlohmann::json(exchanged->uncertainty_ns) : nlohmann::json();
     return out;
   };
-  summary["clocks"] = {{"observer", clock(d.observer_clock)}, {"controller", clock(d.controller_clock)}};
+  summary["clocks"] = {{"observer", clock(d.clocks.observer, d.clocks.observer_exchanged)},
+                       {"controller", clock(d.clocks.controller, d.clocks.controller_exchanged)}};
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "closed_loop/run_metrics.h"
+#include "metrics/clock_offset.h"
 #include "metrics/latency_summary.h"
 #include "serialize/field.h"
 
@@ -144,22 +145,21 @@ struct LatencyFigures {
       controller_to_plant;
 };
 
-/// A process's clock against the plant's, as the monitor worked it out (docs/dds.md, "Clocks
-/// across hosts"): the hops to and from it are corrected by offset_ns, within ± uncertainty_ns.
-struct ClockToPlant {
-  bool known = false;       ///< false: no estimate yet, its hops were counted as unknown
-  bool same_clock = false;  ///< the same boot as the plant: exact
-  std::int64_t offset_ns = 0;
-  std::int64_t uncertainty_ns = 0;
-  std::uint64_t exchanges = 0;
-  /// From the status exchanges alone (offset, uncertainty), also where the clock is the same.
-  std::optional<std::pair<std::int64_t, std::int64_t>> exchanged;
+/// The observer's and the controller's clocks against the plant's (peer − plant), which the
+/// hops' stamps need: exact on one host, else estimated (metrics/clock_offset.h; docs/dds.md, "Clocks across hosts"); nullopt while unknown
+/// (then the hops that need it are counted as unknown).
+struct HopClocks {
+  std::optional<ClockOffset> observer;
+  std::optional<ClockOffset> controller;
+  /// The same from the monitor's status exchanges alone, also on one host: there the true offset
+  /// is 0 and must lie within the bound (a check of the exchange itself).
+  std::optional<ClockOffset> observer_exchanged;
+  std::optional<ClockOffset> controller_exchanged;
 };
 
 struct DistributedFigures {
   int domain_id = 0;
-  ClockToPlant observer_clock;
-  ClockToPlant controller_clock;
+  HopClocks clocks;
   std::uint64_t expected_samples = 0;
   SampleLogFigures sample_log;
   PlantFigures plant;

@@ -1,6 +1,6 @@
 // The two-way clock exchange through statuses: the estimator's bound, and PeerStatuses feeding it
 // from the echoes (and taking one boot id as one clock).
-#include "process_support/clock_offset.h"
+#include "metrics/clock_offset.h"
 
 #include <gtest/gtest.h>
 
