@@ -39,23 +39,16 @@ source "$(dirname "$0")/../distributed/lib.sh"
 LAUNCH_FILE="$(cd "$HERE/../multihost" && pwd)/three_hosts.yaml"
 claim_domain "$3"
 
+# The namespaces a, b, c on a bridge (netns_lib.sh: make_hosts, netns_teardown). An ordinary
+# Ethernet MTU (EXO_MULTIHOST_MTU overrides, e.g. 9000): the QoS caps every UDP datagram at 1400
+# bytes (idl/qos_profiles.xml), so the 64 KB lockstep sample-log batches go as RTPS fragments,
+# never IP-fragmented (checked after the lockstep run: docs/launch.md, "Network").
+source "$(dirname "$0")/netns_lib.sh"
 TAG="exomh$$"                       # <= 12 characters: interface names stay within 15
 SUBNET="10.213.$(($$ % 250))"       # a /24 of its own per test run
-NAMESPACES=()
 SSHD_PIDS=()
-BRIDGE=""
-# An ordinary Ethernet MTU. The QoS caps every UDP datagram at 1400 bytes (idl/qos_profiles.xml),
-# so the 64 KB lockstep sample-log batches go as RTPS fragments, never IP-fragmented (checked
-# after the lockstep run: docs/launch.md, "Network"). EXO_MULTIHOST_MTU overrides (e.g. 9000).
-MTU=${EXO_MULTIHOST_MTU:-1500}
-declare -A ADDRESS=([a]="$SUBNET.1" [b]="$SUBNET.2" [c]="$SUBNET.3")
 
-# Every process of the test's namespaces (pids; the namespaces share this pid namespace).
-netns_pids() {
-  local ns
-  for ns in ${NAMESPACES[@]+"${NAMESPACES[@]}"}; do ip netns pids "$ns" 2> /dev/null || true; done
-}
-# Those that are exo programs, as "pid comm".
+# Those processes of the namespaces that are exo programs, as "pid comm".
 exo_in_namespaces() {
   local pid comm
   for pid in $(netns_pids); do
@@ -64,47 +57,25 @@ exo_in_namespaces() {
   done
 }
 
+# The sshds (in this shell's job table), then what netns_lib.sh made.
 teardown() {
-  local pid ns
-  for pid in $(netns_pids); do kill -KILL "$pid" 2> /dev/null || true; done
+  local pid
   for pid in ${SSHD_PIDS[@]+"${SSHD_PIDS[@]}"}; do
     kill -TERM "$pid" 2> /dev/null || true
     wait "$pid" 2> /dev/null || true
   done
   SSHD_PIDS=()
-  for ns in ${NAMESPACES[@]+"${NAMESPACES[@]}"}; do ip netns del "$ns" 2> /dev/null || true; done
-  NAMESPACES=()
-  [ -z "$BRIDGE" ] || ip link del "$BRIDGE" 2> /dev/null || true
-  BRIDGE=""
+  netns_teardown
 }
 multihost_cleanup() {
   local rc=$?
   teardown
   (exit $rc)
-  cleanup  # lib.sh: this test's /dev/shm files, the work folder (kept on failure)
+  netns_cleanup  # also lib.sh's cleanup: this test's /dev/shm files, the work folder (kept on failure)
 }
 trap multihost_cleanup EXIT
 
-# --- the network: a bridge in this namespace, a veth pair per namespace ----------------------
-BRIDGE="${TAG}br"
-ip link add "$BRIDGE" type bridge 2> "$WORK/ip.log" || skip "cannot create a bridge: $(cat "$WORK/ip.log")"
-ip link set "$BRIDGE" up
-for x in a b c; do
-  ns="$TAG-$x"
-  ip netns add "$ns" 2> "$WORK/ip.log" || skip "cannot create a network namespace: $(cat "$WORK/ip.log")"
-  NAMESPACES+=("$ns")
-  ip link add "$TAG$x" type veth peer name "${TAG}p$x"
-  ip link set "$TAG$x" mtu "$MTU"
-  ip link set "${TAG}p$x" mtu "$MTU"
-  ip link set "$TAG$x" netns "$ns"
-  ip link set "${TAG}p$x" master "$BRIDGE" up
-  ip -n "$ns" link set lo up
-  ip -n "$ns" addr add "${ADDRESS[$x]}/24" dev "$TAG$x"
-  ip -n "$ns" link set "$TAG$x" up multicast on
-  # Fast DDS discovery is multicast (239.255.0.1): without a default route it needs this one.
-  ip -n "$ns" route add 224.0.0.0/4 dev "$TAG$x"
-done
-in_ns() { local x=$1; shift; ip netns exec "$TAG-$x" "$@"; }
+make_hosts a b c
 log "namespaces ${NAMESPACES[*]} on bridge $BRIDGE ($SUBNET.0/24): a ${ADDRESS[a]} (launcher, plant), b ${ADDRESS[b]} (observer, controller), c ${ADDRESS[c]} (monitor)"
 
 # --- keys and the sshds ----------------------------------------------------------------------
