@@ -407,8 +407,8 @@ std::vector<std::string> preflight_remote_hosts(const LaunchPlan& plan, std::str
 
 std::optional<std::string> domain_in_use(const LaunchPlan& plan, const std::filesystem::path& launcher_path,
                                          std::string& note) {
-  std::string domain;
-  std::string device = "exo";
+  std::string domain;   // the first exo program's, as for the device and the transport
+  std::string device;
   std::vector<std::string> transport;
   bool exo_program = false;
   for (const auto& spec : plan.processes) {
@@ -418,7 +418,7 @@ std::optional<std::string> domain_in_use(const LaunchPlan& plan, const std::file
       const std::string& option = spec.args[i];
       const std::string& value = spec.args[i + 1];
       if (option == "--domain" && domain.empty()) domain = value;
-      if (option == "--device") device = value;
+      if (option == "--device" && device.empty()) device = value;
       if (option == "--transport" && transport.empty()) transport = {"--transport", value};
       if (option == "--discovery-server") {
         note = "not checked: the processes discover through a discovery server, not up before they start";
@@ -432,7 +432,8 @@ std::optional<std::string> domain_in_use(const LaunchPlan& plan, const std::file
     note = fmt::format("not checked: no {}", doctor.string());
     return std::nullopt;
   }
-  std::vector<std::string> argv{doctor.string(), "--domain-free", "--device", device, "--listen-ms", "1000"};
+  std::vector<std::string> argv{doctor.string(), "--domain-free", "--device", device.empty() ? "exo" : device,
+                                "--listen-ms", "1000"};
   if (!domain.empty()) argv.insert(argv.end(), {"--domain", domain});
   argv.insert(argv.end(), transport.begin(), transport.end());
   const Captured run = run_captured(doctor.string(), argv, 15.0);
