@@ -26,6 +26,7 @@ add_subdirectory(simulator)
 # cores' shared pieces (pure) and the DDS side of a process.
 add_subdirectory(realtime)
 add_subdirectory(shm_cleanup)
+add_subdirectory(dds_security)
 if(EXO_BUILD_DDS)
   find_package(fastcdr REQUIRED)
   find_package(fastrtps 2.9 REQUIRED)

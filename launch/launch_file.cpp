@@ -273,6 +273,7 @@ constexpr std::array kHostFields{
     HostField{"working_dir", true, HostFieldKind::absolute_path, &HostSpec::working_dir},
     HostField{"bin_dir", true, HostFieldKind::absolute_path, &HostSpec::bin_dir},
     HostField{"env", false, HostFieldKind::environment, nullptr},
+    HostField{"security", false, HostFieldKind::absolute_path, &HostSpec::security},
 };
 
 std::vector<std::pair<std::string, std::string>> parse_environment(const Reader& reader, const Expander& expand,
@@ -492,6 +493,13 @@ void add_dds_options(const Reader& reader, const LaunchPlan& plan, ProcessSpec& 
   if (plan.discovery_server && exo_program) {
     append("--discovery-server", *plan.discovery_server, "discovery_server");
   }
+  // The keystore as the process's host sees it: the host's own `security:`, else the file's.
+  const HostSpec* host = plan.find_host(spec.host);
+  if (exo_program && host != nullptr && !host->security.empty()) {
+    append("--security", host->security, Reader::join(host->key_path, "security"));
+  } else if (exo_program && !plan.security.empty()) {
+    append("--security", plan.security, "security");
+  }
 }
 
 }  // namespace
@@ -551,7 +559,7 @@ LaunchPlan parse_launch_file(const std::string& yaml_text, const std::string& or
   }
   reader.expect_map(root, "");
   reader.expect_keys(root, "",
-                     {"name", "variables", "hosts", "processes", "shutdown", "estop", "transport", "discovery_server"});
+                     {"name", "variables", "hosts", "processes", "shutdown", "estop", "transport", "discovery_server", "security"});
 
   LaunchPlan plan;
   plan.source_path = origin;
@@ -675,6 +683,12 @@ LaunchPlan parse_launch_file(const std::string& yaml_text, const std::string& or
   }
   if (const YAML::Node transport = root["transport"]) {
     plan.transport = parse_transport(reader, expand, transport, "transport");
+  }
+  if (const YAML::Node security = root["security"]) {
+    plan.security = expand(security, "security");
+    if (plan.security.empty() || plan.security.front() != '/') {
+      reader.fail(security, "security", fmt::format("'{}' is not an absolute path (write ${{launch_dir}}/...)", plan.security));
+    }
   }
   std::optional<ProcessSpec> server;
   if (const YAML::Node node = root["discovery_server"]) {

@@ -55,6 +55,9 @@ struct HostSpec {
   std::string working_dir;       ///< absolute, on the host: every process's default working directory
   std::string bin_dir;           ///< absolute, on the host: where a command without '/' is found
   std::vector<std::pair<std::string, std::string>> env;  ///< given to every process on the host
+  /// Absolute, on the host: the keystore its exo programs get as --security (an `exo-security
+  /// export` of its roles); "" = the file's `security:`.
+  std::string security;
   std::string key_path;          ///< "hosts[1]", to name it in later errors
   int line = 0;
 };
@@ -89,6 +92,9 @@ struct LaunchPlan {
   /// `discovery_server:`: the address processes get as --discovery-server ADDRESS:PORT; the server
   /// itself is the service process at the front of `processes` (fastdds discovery -i 0 ...).
   std::optional<std::string> discovery_server;
+  /// `security:` (absolute): the keystore every exo program on this host (and on a host without
+  /// its own `security:`) gets as --security; "" = no DDS Security (docs/security.md).
+  std::string security;
 
   [[nodiscard]] bool has_terminal_process() const noexcept;
   /// The remote host `name`, or nullptr for "local" (the reader refuses any other name).

@@ -436,6 +436,8 @@ std::optional<std::string> domain_in_use(const LaunchPlan& plan, const std::file
                                 "--listen-ms", "1000"};
   if (!domain.empty()) argv.insert(argv.end(), {"--domain", domain});
   argv.insert(argv.end(), transport.begin(), transport.end());
+  // With security only a participant with an identity authenticates and sees the others.
+  if (!plan.security.empty()) argv.insert(argv.end(), {"--security", plan.security});
   const Captured run = run_captured(doctor.string(), argv, 15.0);
   const std::string said = last_line(run.out.empty() ? run.err : run.out);
   if (run.timed_out || !WIFEXITED(run.wait_status) || WEXITSTATUS(run.wait_status) > 1) {

@@ -2,4 +2,5 @@
 if(EXO_BUILD_DDS)
   add_subdirectory(exo-estop)
   add_subdirectory(exo-doctor)
+  add_subdirectory(exo-security)
 endif()

@@ -42,6 +42,14 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
                  "device name (1..32 of A-Z a-z 0-9 - _), overriding the scenario's distributed.device: "
                  "only processes of one device match each other");
   add_transport_options(app, o.transport, o.discovery_server);
+  add_security_option(app, o.security_dir);
+}
+
+void add_security_option(CLI::App& app, std::optional<std::string>& security_dir) {
+  app.add_option("--security", security_dir,
+                 "keystore folder (exo-security create): authenticate, be permitted and encrypt with DDS Security "
+                 "(docs/security.md); the process refuses to start if its files are missing, expired or unsigned")
+      ->type_name("DIR");
 }
 
 void add_transport_options(CLI::App& app, dds::TransportKind& transport,
@@ -90,6 +98,7 @@ dds::ParticipantOptions participant_options(const std::string& name, const NodeO
   if (o.device) p.device = *o.device;
   p.transport = o.transport;
   p.discovery_server = o.discovery_server;
+  p.security_dir = o.security_dir;
   return p;
 }
 
@@ -122,6 +131,7 @@ NodePresence::NodePresence(dds::DdsParticipant& participant, std::string name, c
       domain_id_(participant.domain_id()),
       counters_(counters),
       transport_(participant.transport()),
+      secure_(participant.secure()),
       writer_(participant, dds::profile::status_writer),
       reader_(participant, dds::profile::status_reader,
               [this](const exo_msgs::ProcessStatus& s, const SampleSource& source) { peers_.update(s, source); }) {
@@ -146,7 +156,8 @@ void NodePresence::set_state(exo_msgs::ProcessState state) {
 void NodePresence::set_realtime_settings(const std::string& description_without_transport) {
   // The status carries the transport beside the real-time settings (the monitor's summary lists
   // both); a long CPU list is what gets cut to fit the 63 characters, never the transport.
-  const std::string suffix = std::string{" transport="} + dds::to_string(transport_);
+  const std::string suffix =
+      std::string{" transport="} + dds::to_string(transport_) + (secure_ ? " secure" : "");
   const std::string description = description_without_transport.substr(0, 63 - suffix.size()) + suffix;
   {
     std::lock_guard lock(publish_mutex_);

@@ -48,6 +48,9 @@ struct NodeOptions {
   /// How long a pinned peer that went away, and is not dead on this host, is waited for before
   /// this process ends as peer lost (docs/dds.md, "Reconnection"). 0: not waited for.
   double reconnect_timeout_s = 60.0;
+  /// --security DIR: the keystore (exo-security create) this process authenticates with, as the
+  /// role of its name; unset: no DDS Security (docs/security.md).
+  std::optional<std::string> security_dir;
 };
 
 /// Adds the shared options to a CLI11 app (the real-time ones through rt::add_realtime_options).
@@ -59,6 +62,8 @@ Scenario load_node_scenario(NodeOptions& options);
 /// exo-doctor). A bad value is a parse error naming the option (exit 2).
 void add_transport_options(CLI::App& app, dds::TransportKind& transport,
                            std::optional<dds::DiscoveryServer>& discovery_server);
+/// Adds --security DIR (every program that makes a participant).
+void add_security_option(CLI::App& app, std::optional<std::string>& security_dir);
 [[nodiscard]] inline const rt::RealtimeOptions& realtime_options(const NodeOptions& options) noexcept {
   return options.realtime;
 }
@@ -86,7 +91,7 @@ class NodePresence final : public PeerDirectory {
 
   void set_state(exo_msgs::ProcessState state);
   /// The real-time settings in effect (exo::rt::describe()), reported in every status with
-  /// " transport=<kind>" appended.
+  /// " transport=<kind>" (and " secure" with DDS Security) appended.
   void set_realtime_settings(const std::string& description);
   /// What the statuses report as the settings: the description with " transport=<kind>".
   [[nodiscard]] std::string reported_settings();
@@ -129,6 +134,7 @@ class NodePresence final : public PeerDirectory {
   SampleSource own_;
   const NodeCounters& counters_;
   dds::TransportKind transport_;
+  bool secure_;
   PeerStatuses peers_;
   dds::Writer<exo_msgs::ProcessStatus> writer_;
   dds::Reader<exo_msgs::ProcessStatus> reader_;

@@ -4,7 +4,7 @@ exo_component(dds_transport
   SOURCES participant.cpp endpoint.cpp participant_scan.cpp abandoned_shared_memory.cpp transport_choice.cpp
           transport_qos.cpp
   PUBLIC_DEPS exo::idl exo::process_support fastrtps fastcdr
-  PRIVATE_DEPS exo::shm_cleanup exo::realtime)
+  PRIVATE_DEPS exo::shm_cleanup exo::realtime exo::dds_security)
 target_compile_definitions(exo_dds_transport PRIVATE
   EXO_QOS_DEFAULT_FILE="${PROJECT_SOURCE_DIR}/idl/qos_profiles.xml")
 # The build identity every participant announces (participant.h build_identity()): the version and

@@ -29,6 +29,13 @@ namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
+/// With security, the likeliest reason an endpoint is refused: its role's permissions.
+std::string permission_hint(const DdsParticipant& participant, const char* action) {
+  if (!participant.secure()) return "";
+  return std::string{" (with --security: role "} + participant.security_role() + " may not " + action +
+         " it, or not in partition " + device_partition(participant.device()) + ")";
+}
+
 // Polling keeps this free of listener/condition-variable plumbing; 1 ms is far below discovery times.
 template <class CountFn>
 // A stop request (SIGINT/SIGTERM) ends the wait as a timeout would: the caller then sees
@@ -136,7 +143,8 @@ WriterCore::WriterCore(DdsParticipant& participant, const std::string& topic_nam
   writer_ = participant.publisher()->create_datawriter(topic, qos, listener_, fdds::StatusMask::publication_matched());
   if (writer_ == nullptr) {
     delete listener_;
-    throw DdsSetupError("writer on '" + topic_name + "' with profile '" + options.profile + "': creation failed");
+    throw DdsSetupError("writer on '" + topic_name + "' with profile '" + options.profile + "': creation failed" +
+                        permission_hint(participant, "publish"));
   }
   participant.attach(this);
 }
@@ -243,7 +251,8 @@ ReaderCore::ReaderCore(DdsParticipant& participant, const std::string& topic_nam
   reader_ = participant.subscriber()->create_datareader(topic, qos, listener_, mask);
   if (reader_ == nullptr) {
     delete listener_;
-    throw DdsSetupError("reader on '" + topic_name + "' with profile '" + options.profile + "': creation failed");
+    throw DdsSetupError("reader on '" + topic_name + "' with profile '" + options.profile + "': creation failed" +
+                        permission_hint(participant, "read"));
   }
   participant.attach(this);
 }

@@ -20,7 +20,9 @@
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
+#include "dds_security/keystore.h"
 #include "dds_transport/topics.h"
 #include "dds_transport/transport_qos.h"
 
@@ -45,6 +47,41 @@ int parse_domain_id(const char* text, const char* source) {
     throw std::invalid_argument(std::string{source} + ": domain id must be an integer in [0, 232], got '" + text + "'");
   }
   return static_cast<int>(value);
+}
+
+/// The largest RTPS message with security: room for the handshake with a margin.
+constexpr std::uint32_t secure_max_message_size = 16384;
+
+/// The DDS Security plugins and the role's files (checked first, so a refusal names the file; Fast
+/// DDS itself only logs "security initialization failed"). The properties are local: not propagated.
+void apply_security(fdds::DomainParticipantQos& qos, const std::string& keystore, const std::string& role) {
+  security::ParticipantFiles files;
+  try {
+    files = security::participant_files(keystore, role);
+  } catch (const security::SecurityError& e) {
+    throw std::invalid_argument(std::string{"--security: "} + e.what());
+  }
+  auto& properties = qos.properties().properties();
+  const auto add = [&properties](const char* name, const std::string& value) { properties.emplace_back(name, value); };
+  const auto uri = [](const std::filesystem::path& file) { return "file://" + file.string(); };
+  add("dds.sec.auth.plugin", "builtin.PKI-DH");
+  add("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(files.identity_ca));
+  add("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(files.certificate));
+  add("dds.sec.auth.builtin.PKI-DH.private_key", uri(files.private_key));
+  add("dds.sec.access.plugin", "builtin.Access-Permissions");
+  add("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(files.permissions_ca));
+  add("dds.sec.access.builtin.Access-Permissions.governance", uri(files.governance));
+  add("dds.sec.access.builtin.Access-Permissions.permissions", uri(files.permissions));
+  add("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  // The authentication handshake (certificate, signed permissions, DH key: ~4.5 kB) must fit one
+  // RTPS message, which Fast DDS bounds by the smallest transport's maxMessageSize; the profile's
+  // 1400 bytes (no IP fragmentation at MTU 1500) would refuse every handshake. Control samples stay
+  // far below either bound (docs/security.md, "Cost").
+  for (auto& transport : qos.transport().user_transports) {
+    if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(transport)) {
+      udp->maxMessageSize = std::max<std::uint32_t>(udp->maxMessageSize, secure_max_message_size);
+    }
+  }
 }
 
 }  // namespace
@@ -131,10 +168,19 @@ DdsParticipant::DdsParticipant(const ParticipantOptions& options)
   qos.properties().properties().emplace_back(device_property, device_, true);
   // On top of the profile: the transports, data-sharing and discovery the command line chose.
   apply_transport(qos, transport_, discovery_server_);
+  if (options.security_dir) {
+    security_role_ = options.security_role.empty() ? options.name : options.security_role;
+    apply_security(qos, *options.security_dir, security_role_);
+  }
   const std::string identity = build_identity();
   qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(identity.begin(), identity.end()));
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id_), qos, options.listener);
   if (participant_ == nullptr) {
+    if (secure()) {
+      throw DdsSetupError("--security: Fast DDS refused the keystore " + *options.security_dir + " on " + where() +
+                          " (is the domain among those its governance and permissions grant? exo-security check " +
+                          *options.security_dir + ")");
+    }
     throw DdsSetupError("domain_id: could not create a participant on " + where());
   }
   const std::string partition = device_partition(device_);
@@ -172,6 +218,7 @@ std::string DdsParticipant::where() const {
   std::string text = "domain " + std::to_string(domain_id_) + ", transport " + to_string(transport_);
   if (transport_ == TransportKind::shm) text += " (this host only)";
   if (discovery_server_) text += ", discovery server " + to_string(*discovery_server_);
+  if (secure()) text += ", secure as " + security_role_;
   return text;
 }
 

@@ -44,6 +44,10 @@ struct ParticipantOptions {
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
   TransportKind transport = TransportKind::automatic;  ///< --transport (docs/dds.md, "Transports")
   std::optional<DiscoveryServer> discovery_server;     ///< --discovery-server: be a client of it
+  /// --security: the keystore (dds_security/keystore.h) whose files of `security_role` the
+  /// participant authenticates, is permitted and encrypts with (docs/security.md); unset: none.
+  std::optional<std::string> security_dir;
+  std::string security_role;  ///< "" = `name` (plant, observer, controller, monitor); tools give theirs
 
   [[nodiscard]] static ParticipantOptions named(std::string participant_name, std::optional<int> domain = std::nullopt) {
     ParticipantOptions options;
@@ -87,8 +91,9 @@ using TypeFactory = eprosima::fastdds::dds::TopicDataType* (*)();
 
 class DdsParticipant {
  public:
-  /// Throws std::invalid_argument (bad domain id) or std::runtime_error (profiles file not
-  /// loadable, participant not creatable) naming what failed.
+  /// Throws std::invalid_argument (bad domain id; a keystore file missing, expired, of another
+  /// role or not signed by its CA, naming the file) or DdsSetupError (profiles file not loadable,
+  /// participant not creatable) naming what failed.
   explicit DdsParticipant(const ParticipantOptions& options = {});
   ~DdsParticipant();
   DdsParticipant(const DdsParticipant&) = delete;
@@ -99,8 +104,11 @@ class DdsParticipant {
   [[nodiscard]] const std::string& device() const noexcept { return device_; }
   [[nodiscard]] TransportKind transport() const noexcept { return transport_; }
   [[nodiscard]] const std::optional<DiscoveryServer>& discovery_server() const noexcept { return discovery_server_; }
+  /// The role whose keystore files it runs with; "" when not secure.
+  [[nodiscard]] const std::string& security_role() const noexcept { return security_role_; }
+  [[nodiscard]] bool secure() const noexcept { return !security_role_.empty(); }
   /// For ready lines and errors: "domain 5, transport udp", with ", discovery server A:P" if a
-  /// client of one; `shm` adds " (this host only)".
+  /// client of one, ", secure as <role>" with security; `shm` adds " (this host only)".
   [[nodiscard]] std::string where() const;
   /// What to add to "peers did not match": with `shm`, that peers on another host never can; else "".
   [[nodiscard]] std::string unmatched_hint() const;
@@ -121,6 +129,7 @@ class DdsParticipant {
   std::string device_;
   TransportKind transport_;
   std::optional<DiscoveryServer> discovery_server_;
+  std::string security_role_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -2,6 +2,7 @@
 add_subdirectory(simulator)
 add_subdirectory(launcher)
 add_subdirectory(distributed)
+add_subdirectory(security)    # DDS Security with real processes (label security)
 add_subdirectory(multihost)   # exo-launch over ssh into network namespaces (label multihost)
 add_subdirectory(package)     # the Debian package, unpacked and run
 add_subdirectory(report)

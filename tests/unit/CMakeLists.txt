@@ -13,6 +13,7 @@ add_subdirectory(run_output)
 # Real-time helpers and the Fast DDS transport layer.
 add_subdirectory(realtime)
 add_subdirectory(shm_cleanup)
+add_subdirectory(dds_security)
 if(EXO_BUILD_DDS)
   add_subdirectory(dds_transport)
   add_subdirectory(process_support)

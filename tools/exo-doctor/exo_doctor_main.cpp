@@ -112,6 +112,8 @@ int main(int argc, char** argv) {
                "(exo-launch's pre-flight)");
   app.add_option("--device", device, "the device of the run to check for: other devices' processes are no conflict");
   exo::add_transport_options(app, transport, discovery_server);
+  std::optional<std::string> security_dir;
+  exo::add_security_option(app, security_dir);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -132,6 +134,8 @@ int main(int argc, char** argv) {
       options.qos_file = qos_file;
       options.transport = transport;
       options.discovery_server = discovery_server;
+      options.security_dir = security_dir;
+      options.security_role = "doctor";
       const auto scan = exo::dds::scan_participants(options, std::chrono::milliseconds(listen_ms));
       const Finding who = judge_domain(d, scan, exo::dds::build_identity(), local_ipv4(), device).front();
       std::cout << "exo-doctor: " << who.detail << (who.fix.empty() ? "" : " (" + who.fix + ")") << "\n" << std::flush;
@@ -164,6 +168,8 @@ int main(int argc, char** argv) {
       options.qos_file = qos_file;
       options.transport = transport;
       options.discovery_server = discovery_server;
+      options.security_dir = security_dir;
+      options.security_role = "doctor";
       const auto scan = exo::dds::scan_participants(options, std::chrono::milliseconds(listen_ms));
       for (auto& f : judge_domain(d, scan, exo::dds::build_identity(), local_ipv4(), device)) findings.push_back(std::move(f));
     }

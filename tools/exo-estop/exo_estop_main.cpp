@@ -67,6 +67,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   exo::add_transport_options(app, transport, discovery_server);
+  std::optional<std::string> security_dir;
+  exo::add_security_option(app, security_dir);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -85,6 +87,8 @@ int main(int argc, char** argv) {
     participant_options.device = device;
     participant_options.transport = transport;
     participant_options.discovery_server = discovery_server;
+    participant_options.security_dir = security_dir;
+    participant_options.security_role = "operator";
     exo::dds::DdsParticipant participant(participant_options);
     PlantStatus plant;
     exo::dds::Reader<exo_msgs::ProcessStatus> statuses(
@@ -125,6 +129,9 @@ int main(int argc, char** argv) {
     std::cerr << "exo-estop: error: the plant did not acknowledge the " << action << " within " << timeout_s
               << " s\n";
     return exo::exit_codes::peers_missing;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "exo-estop: error: " << e.what() << "\n";
+    return exo::exit_codes::bad_input;
   } catch (const std::exception& e) {
     std::cerr << "exo-estop: error: " << e.what() << "\n";
     return exo::exit_codes::io_error;

@@ -7,13 +7,19 @@
 # 2 vCPUs with the monitor and this host's other work and miss ~10 % of periods (measured 4-13 %).
 # A run the host stalled beyond the loop's premise (a torque hold over 25 ms, or holds covering
 # more than half the settled window) is not judged: exit 77 (skipped), saying why.
-# Usage: realtime_test.sh <bin-dir> <source-dir> <domain-offset>
+# With `secure` every process runs with DDS Security (a keystore made here): the same bounds and
+# tolerances hold (docs/security.md, "Cost").
+# Usage: realtime_test.sh <bin-dir> <source-dir> <domain-offset> [secure]
 BIN=$1 SRC=$2
 source "$(dirname "$0")/lib.sh"
 d=$(pick_domain "$3")
 DOMAINS+=("$d")
 scenario="$SRC/scenarios/nominal.yaml"
 use_fifo 80
+if [ "${4:-}" = secure ]; then
+  "$BIN/exo-security" create "$WORK/keys" > /dev/null || fail "exo-security create failed"
+  SET_OPTS=(--security "$WORK/keys")
+fi
 
 run_sim "$scenario" "$WORK/sim"
 # The floor on this host right now: the bare 3-hop chain, same QoS, transport and scheduling, 10 s.
@@ -25,6 +31,7 @@ log "floor (bare chain, same settings): ${floor_miss_percent} % of periods misse
 log "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 start_set rt "$scenario" "$d" realtime 0 monitor controller observer plant
 wait_for_line "$WORK/rt-plant.log" "exo-plant: running" 40
+[ "${4:-}" != secure ] || grep -q "secure as plant" "$WORK/rt-plant.log" || fail "the plant did not run secure"
 snapshot_shm "${PID[@]}"
 wait_set rt 40 0
 log "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
