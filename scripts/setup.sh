@@ -15,6 +15,7 @@ packages=(
   openssh-client openssh-server   # exo-launch's remote hosts; the multihost test runs its own sshd
   fastdds-tools iptables   # exo-launch's discovery_server (fastdds discovery); the multihost test blocks multicast
   libnetfilter-queue-dev   # exo-packet-delayer (tests/support): the network fault test's delay and loss
+  tcpdump   # the security test's capture (tests/integration/security)
 )
 
 missing=()
