@@ -101,7 +101,16 @@ capture_case() {
   start_in b "$tag-controller" exo-controller "$SCENARIO" "${opts[@]}" ${CONTROL_OPTS[@]+"${CONTROL_OPTS[@]}"}
   start_in b "$tag-observer" exo-observer "$SCENARIO" "${opts[@]}" ${CONTROL_OPTS[@]+"${CONTROL_OPTS[@]}"}
   start_in a "$tag-plant" exo-plant "$SCENARIO" "${opts[@]}" ${CONTROL_OPTS[@]+"${CONTROL_OPTS[@]}"}
-  wait_for_line "$WORK/$tag-plant.log" "exo-plant: running" 40
+  # The plant runs once every peer matched (security: once authenticated); a process that exits
+  # before then ends the wait at once.
+  local deadline=$((SECONDS + 40))
+  until grep -q "exo-plant: running" "$WORK/$tag-plant.log"; do
+    for role in plant observer controller monitor; do
+      running "${PID[$tag-$role]}" || fail "$tag: exo-$role exited before the run began: $(tail -n 3 "$WORK/$tag-$role.log")"
+    done
+    [ $SECONDS -lt $deadline ] || fail "$tag: no 'exo-plant: running' within 40 s"
+    sleep 0.05
+  done
   wait_set "$tag" 40 0
   log "$tag: every process exited 0"
   capture_stop "$tag"
