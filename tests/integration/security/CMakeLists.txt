@@ -1,5 +1,14 @@
-# DDS Security with real processes: the keystore, refusals at start, permissions, a rogue
-# participant (tests/integration/security/security_test.sh).
+# DDS Security (label security): the keystore, refusals at start, permissions and a rogue
+# participant with real processes (security_test.sh); the secure real-time run; what a capture of
+# the network sees (capture_test.sh, its analyzer rtps_capture.py and the analyzer's self-test,
+# which builds captures in memory: no network, label unit too).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
+add_test(NAME security.rtps_capture_selftest
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/rtps_capture_selftest.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/rtps_capture.py)
+set_tests_properties(security.rtps_capture_selftest PROPERTIES LABELS "unit;security" TIMEOUT 60)
+
 if(NOT TARGET exo-plant)
   return()
 endif()
@@ -20,3 +29,13 @@ add_test(NAME integration.security.realtime_nominal_1kHz
 set_tests_properties(integration.security.realtime_nominal_1kHz PROPERTIES
   LABELS "integration;security" TIMEOUT 90 SKIP_RETURN_CODE 77
   RESOURCE_LOCK exo_distributed_cpu)  # it measures timing: never beside another timing test
+
+# A 3 s real-time run across two network namespaces captured by tcpdump: plaintext without
+# security, nothing readable with --security. Needs root, ip and tcpdump (scripts/setup.sh), else
+# skipped (77). About 5 s a case.
+add_test(NAME integration.security.capture
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/capture_test.sh $<TARGET_FILE_DIR:exo-plant> ${PROJECT_SOURCE_DIR} 190)  # shares the multihost tests' range (RESOURCE_LOCK)
+set_tests_properties(integration.security.capture PROPERTIES
+  LABELS "integration;security" TIMEOUT 120
+  SKIP_RETURN_CODE 77
+  RESOURCE_LOCK exo_distributed_cpu)  # real-time processes: never at once with the distributed tests
