@@ -51,9 +51,11 @@ std::string domains_xml(const KeystoreOptions& o, const char* indent) {
          std::to_string(o.domain_max) + "</max></id_range></domains>\n";
 }
 
-// Everything protected: who joins (authenticated, permitted), discovery, liveliness and every
-// RTPS message encrypted; every topic's reads and writes checked against the permissions, its
-// data and metadata encrypted (docs/security.md, "What is protected").
+// Who joins (authenticated, permitted), discovery and liveliness encrypted; every topic's reads
+// and writes checked against the permissions, its data and metadata (every submessage of its
+// writers and readers) encrypted (docs/security.md, "What is protected"). Not the RTPS message as
+// a whole: Fast DDS 2.9 does not leave room for what that encryption adds, and a message near its
+// maximum size then trips an assertion that aborts the process (Debian builds keep assertions).
 std::string governance_xml(const KeystoreOptions& o) {
   std::string xml =
       "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
@@ -67,7 +69,7 @@ std::string governance_xml(const KeystoreOptions& o) {
       "      <enable_join_access_control>true</enable_join_access_control>\n"
       "      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>\n"
       "      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>\n"
-      "      <rtps_protection_kind>ENCRYPT</rtps_protection_kind>\n"
+      "      <rtps_protection_kind>NONE</rtps_protection_kind>\n"
       "      <topic_access_rules>\n"
       "        <topic_rule>\n"
       "          <topic_expression>*</topic_expression>\n"

@@ -11,8 +11,11 @@
 #           and the analyzer see plain text where it is;
 #   secure  the same run with --security KEYS on every process (KEYS made by
 #           `exo-security create`): no plaintext DATA but SPDP's and the authentication
-#           handshake's, none of the forbidden strings anywhere in any UDP payload.
-#           Run only where exo-security is built (else "SKIP secure").
+#           handshake's, none of the forbidden strings anywhere in any UDP payload, with one
+#           exception, printed: the topic names may appear inside the handshake's messages only,
+#           which carry each participant's permissions document signed but not encrypted, as DDS
+#           Security specifies (docs/security.md, "What is still visible"). Type names, the
+#           partition and every sample stay unreadable.
 # Both cases: every process exits 0, the monitor writes its run folder, each process says it used
 # udp, tcpdump dropped nothing, and the capture holds at least one RTPS message per sample the
 # monitor logged (every sample's measurement crosses from a to b over UDP).
@@ -45,6 +48,9 @@ FORBIDDEN=(
 )
 FORBID_ARGS=()
 for s in "${FORBIDDEN[@]}"; do FORBID_ARGS+=(--forbid "$s"); done
+# What the permissions documents name, in the authentication handshake only (the secure case).
+HANDSHAKE_ARGS=()
+for s in "${FORBIDDEN[@]}"; do [[ "$s" == exo/* ]] && HANDSHAKE_ARGS+=(--allow-in-handshake "$s"); done
 
 make_hosts a b
 log "namespaces ${NAMESPACES[*]} on bridge $BRIDGE: a ${ADDRESS[a]} (plant, monitor), b ${ADDRESS[b]} (observer, controller)"
@@ -89,8 +95,9 @@ capture_stop() {
 # capture_case TAG EXPECT [PROCESS_OPTS...]: a run of the four processes under capture, judged,
 # then its capture read by the analyzer expecting EXPECT (plaintext | protected).
 capture_case() {
-  local tag=$1 expect=$2 role samples started
+  local tag=$1 expect=$2 role samples started analyzer_args=()
   shift 2
+  [ "$expect" = protected ] && analyzer_args=("${HANDSHAKE_ARGS[@]}")
   [[ -z "${CAPTURE_CASES:-}" || " $CAPTURE_CASES " == *" $tag "* ]] || return 0
   started=$SECONDS
   claim_domain "$offset"
@@ -123,7 +130,7 @@ capture_case() {
   [ "$samples" -gt 0 ] || fail "$tag: the monitor logged no sample"
   check_shm 1
   python3 "$ANALYZER" "$WORK/$tag-a.pcap" "$WORK/$tag-b.pcap" --expect "$expect" --min-rtps "$samples" \
-    "${FORBID_ARGS[@]}" > "$WORK/$tag-capture.json" ||
+    "${FORBID_ARGS[@]}" ${analyzer_args[@]+"${analyzer_args[@]}"} > "$WORK/$tag-capture.json" ||
     fail "$tag: the capture is not $expect (rtps_capture.py, above; $WORK/$tag-capture.json)"
   python3 - "$tag" "$WORK/$tag-capture.json" "$samples" "$((SECONDS - started))" << 'PY'
 import json, sys
@@ -139,6 +146,9 @@ for writer, entry in s["plaintext_data"]["exposed_by_writer"].items():
     print(f"  {writer} {entry['writer']}: {entry['count']}")
 for text, hit in s["forbidden"].items():
     print(f"  '{text}': {hit['datagrams']} datagrams")
+if s["visible_in_handshake"]:
+    print(f"{tag}: visible in the authentication handshake only (the permissions documents): "
+          + ", ".join(s["visible_in_handshake"]))
 print(f"{tag}: verdict {s['verdict']} (expected {s['expect']}), {seconds} s")
 PY
 }

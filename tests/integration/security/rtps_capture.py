@@ -57,6 +57,7 @@ RTPS_HEADER_SIZE = 20  # "RTPS", version (2), vendor id (2), GUID prefix (12)
 # from any of them, or from a user writer, is a finding.
 # Note: the handshake carries the identity certificate and the permissions document (signed, not
 # encrypted: the c.id and c.perm properties, 9.3.2.5), so whatever those name is on the wire.
+HANDSHAKE_WRITER = "000201c3"
 PLAINTEXT_BY_DESIGN = {
     "000100c2": "SPDP participant writer",
     "000201c3": "participant stateless message writer (authentication handshake)",
@@ -148,8 +149,9 @@ def ipv4_of_frame(link_type, frame):
 
 
 class Analysis:
-    def __init__(self, forbidden):
+    def __init__(self, forbidden, allowed_in_handshake=()):
         self.forbidden = [(s, s.encode("utf-8")) for s in forbidden]
+        self.allowed_in_handshake = sorted(allowed_in_handshake)
         self.frames = 0
         self.frames_cut_short = 0
         self.ipv4_udp_datagrams = 0
@@ -282,7 +284,15 @@ class Analysis:
                 "by_design": {w: self.plaintext_data.get(w, 0) for w in PLAINTEXT_BY_DESIGN},
             },
             "forbidden": self.forbidden_hits,
+            "allowed_in_handshake": self.allowed_in_handshake,
+            "visible_in_handshake": sorted(t for t, hit in self.forbidden_hits.items()
+                                           if hit["datagrams"] and only_in_handshake(hit)),
         }
+
+
+def only_in_handshake(hit):
+    """Every occurrence inside the authentication handshake's messages (writer 000201c3)."""
+    return all(where.split(" (")[0].endswith("from writer " + HANDSHAKE_WRITER) for where in hit["in"])
 
 
 def findings(summary, expect, min_rtps):
@@ -295,7 +305,7 @@ def findings(summary, expect, min_rtps):
         for writer_id, entry in exposed.items():
             found.append(f"plaintext DATA from writer {writer_id} ({entry['writer']}): {entry['count']} submessages")
         for text, hit in summary["forbidden"].items():
-            if hit["datagrams"]:
+            if hit["datagrams"] and not (text in summary["allowed_in_handshake"] and only_in_handshake(hit)):
                 places = "; ".join(f"{w}: {n}" for w, n in sorted(hit["in"].items()))
                 found.append(f"'{text}' seen in {hit['datagrams']} datagrams ({places})")
         if summary["frames_cut_short"]:
@@ -317,13 +327,19 @@ def main(argv=None):
     parser.add_argument("--expect", choices=("protected", "plaintext"), required=True)
     parser.add_argument("--forbid", action="append", default=[], metavar="STRING",
                         help="a string that must not (protected) / must (plaintext) be on the wire; repeatable")
+    parser.add_argument("--allow-in-handshake", action="append", default=[], metavar="STRING",
+                        help="a --forbid string that may appear in the authentication handshake only (writer "
+                             "000201c3, whose permissions documents DDS Security sends signed, not encrypted); "
+                             "anywhere else it still fails --expect protected; repeatable")
     parser.add_argument("--min-rtps", type=int, default=1, metavar="N",
                         help="at least N RTPS messages must have been captured (default 1)")
     args = parser.parse_args(argv)
     if any(not s for s in args.forbid):
         parser.error("--forbid: the empty string is in everything")
 
-    analysis = Analysis(args.forbid)
+    if any(s not in args.forbid for s in args.allow_in_handshake):
+        parser.error("--allow-in-handshake: give the string with --forbid too")
+    analysis = Analysis(args.forbid, args.allow_in_handshake)
     try:
         for path in args.pcap:
             for link_type, frame, whole in read_pcap(path):

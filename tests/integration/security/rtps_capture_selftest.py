@@ -136,6 +136,21 @@ class RtpsCaptureTest(unittest.TestCase):
         self.assertEqual(rc, 0, err)
         self.assertEqual(summary["plaintext_data"]["by_design"], {"000100c2": 1, "000201c3": 1})
 
+    def test_a_string_allowed_in_the_handshake_passes_there_only(self):
+        handshake = rtps(data(bytes.fromhex("000201c3"), cdr_string(FORBIDDEN)))
+        path = self.write(pcap([handshake, PROTECTED_MESSAGE]))
+        rc, summary, err = self.run_analyzer([path], "protected", "--allow-in-handshake", FORBIDDEN)
+        self.assertEqual(rc, 0, err)
+        self.assertEqual(summary["visible_in_handshake"], [FORBIDDEN])
+        rc, _, err = self.run_analyzer([path], "protected")  # not allowed: a finding
+        self.assertEqual(rc, 1)
+        self.assertIn("writer 000201c3", err)
+        path = self.write(pcap([handshake, PLAINTEXT_MESSAGE]), "elsewhere.pcap")
+        rc, summary, err = self.run_analyzer([path], "protected", "--allow-in-handshake", FORBIDDEN)
+        self.assertEqual(rc, 1)
+        self.assertEqual(summary["visible_in_handshake"], [])
+        self.assertIn(f"'{FORBIDDEN}' seen in 2 datagrams", err)
+
     def test_min_rtps_is_enforced(self):
         path = self.write(pcap([PROTECTED_MESSAGE]))
         rc, _, err = self.run_analyzer([path], "protected", "--min-rtps", "2")

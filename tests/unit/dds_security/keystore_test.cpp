@@ -121,10 +121,12 @@ TEST_F(KeystoreTest, TheGovernanceEncryptsEverythingAndAdmitsNoUnauthenticatedPa
   const std::string xml = read(root_ / "main" / "governance.xml");
   EXPECT_NE(xml.find("<allow_unauthenticated_participants>false<"), std::string::npos);
   EXPECT_NE(xml.find("<enable_join_access_control>true<"), std::string::npos);
-  for (const char* kind : {"discovery_protection_kind", "liveliness_protection_kind", "rtps_protection_kind",
-                           "metadata_protection_kind", "data_protection_kind"}) {
+  for (const char* kind : {"discovery_protection_kind", "liveliness_protection_kind", "metadata_protection_kind",
+                           "data_protection_kind"}) {
     EXPECT_NE(xml.find(std::string{"<"} + kind + ">ENCRYPT<"), std::string::npos) << kind;
   }
+  // Every submessage is encrypted already; whole-message encryption would risk Fast DDS 2.9's abort.
+  EXPECT_NE(xml.find("<rtps_protection_kind>NONE<"), std::string::npos);
   EXPECT_NE(xml.find("<enable_read_access_control>true<"), std::string::npos);
   EXPECT_NE(xml.find("<enable_write_access_control>true<"), std::string::npos);
 }
