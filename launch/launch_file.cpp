@@ -698,6 +698,14 @@ LaunchPlan parse_launch_file(const std::string& yaml_text, const std::string& or
                   fmt::format("'{}' is the discovery server's process name, and a process uses it", server->name));
     }
     plan.discovery_server = server->args[4] + ":" + server->args[6];  // -l ADDRESS -p PORT
+    // `fastdds discovery` runs without an identity: secure clients would never authenticate it.
+    const bool secure = !plan.security.empty() ||
+                        std::any_of(plan.hosts.begin(), plan.hosts.end(), [](const HostSpec& h) { return !h.security.empty(); });
+    if (secure) {
+      reader.fail(node, "discovery_server",
+                  "not with security: the discovery server has no identity, so secure processes cannot "
+                  "authenticate it (docs/security.md); use multicast discovery");
+    }
   }
   for (ProcessSpec& spec : plan.processes) {
     add_dds_options(reader, plan, spec);

@@ -21,6 +21,7 @@ set(exo_launcher_cases
   LeftoverDescendantsAreStoppedAtTheEnd=leftovers
   StaleFastDdsShmFilesOfTheRunAreRemoved=shm
   TransportAndDiscoveryServerReachTheExoPrograms=transport
+  TheKeystoreReachesTheExoPrograms=security
   ADomainInUseByTheDeviceIsRefusedBeforeAnythingStarts=domain_in_use)
 
 foreach(entry IN LISTS exo_launcher_cases)

@@ -358,6 +358,35 @@ EOF
     expect_no_orphans 1000
     ;;
 
+  security)
+    # security: the keystore reaches every exo program (and only those) as --security; the
+    # pre-flight's domain check joins with it too (a missing keystore refuses the run).
+    mkdir -p "$WORK/bin"
+    "$(dirname "$LAUNCH")/exo-security" create "$WORK/keys" >/dev/null
+    for exe in exo-plant exo-monitor; do
+      printf '#!/bin/sh\necho "%s $*"\n' "$exe" >"$WORK/bin/$exe"
+      chmod +x "$WORK/bin/$exe"
+    done
+    cat >"$WORK/security.yaml" <<EOF
+name: security
+security: \${launch_dir}/keys
+processes:
+  - {name: plant, command: $WORK/bin/exo-plant, args: ["s.yaml"]}
+  - {name: monitor, command: $WORK/bin/exo-monitor, args: ["s.yaml"]}
+  - {name: other, command: /bin/sh, args: ["-c", "echo other \$*", "x"]}
+EOF
+    run_launch "$WORK/security.yaml"
+    expect_rc 0 "$RC"
+    expect_line "$WORK/out" "] exo-plant s.yaml --security $WORK/keys"
+    expect_line "$WORK/out" "] exo-monitor s.yaml --security $WORK/keys"
+    expect_no_line "$WORK/out" "--security $WORK/keys x"
+    rm -rf "$WORK/keys"
+    run_launch "$WORK/security.yaml"
+    expect_rc 2 "$RC"
+    expect_line "$WORK/err" "keys: no such keystore folder"
+    ! grep -q '^\[plant' "$WORK/out" || fail "a process started without its keystore"
+    ;;
+
   pdeathsig)
     start_launch "$HERE/pdeathsig.yaml" --set "marker=$MARKER"
     wait_ready 2

@@ -1,4 +1,4 @@
-# expect: hosts[0].password: unknown key (expected one of: name, address, user, port, identity_file, known_hosts_file, host_key_checking, working_dir, bin_dir, env) (line 7)
+# expect: hosts[0].password: unknown key (expected one of: name, address, user, port, identity_file, known_hosts_file, host_key_checking, working_dir, bin_dir, env, security) (line 7)
 name: bad
 hosts:
   - name: lab-pc
