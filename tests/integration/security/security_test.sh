@@ -12,6 +12,9 @@
 #                 ±100 N·m and 3 N·m torque commands at 3 kHz and reads the control topics and the
 #                 sample log for the whole run: no exo reader ever matches it, it reads nothing, the plant
 #                 counts no foreign command, and series.csv equals exo-sim's byte for byte
+#   estop         a secure real-time run: exo-estop without a certificate reaches no plant (exit 3),
+#                 with the operator's identity it latches the plant (acknowledged, exit 0); the
+#                 plant ends latched (exit 5), the others 0
 #   rogue-insecure the same rogue against the same run without security: the plant counts its
 #                 commands as foreign and the rogue reads the run (so the secure case's zeros are
 #                 the security's doing)
@@ -21,7 +24,7 @@ source "$(dirname "$0")/../distributed/lib.sh"
 offset=$3
 shift 3
 cases=("$@")
-[ ${#cases[@]} -gt 0 ] || cases=(keystore refusals permissions rogue rogue-insecure)
+[ ${#cases[@]} -gt 0 ] || cases=(keystore refusals permissions rogue rogue-insecure estop)
 command -v openssl > /dev/null || { echo "SKIP: openssl is not installed"; exit 77; }
 scenario="$SRC/tests/integration/distributed/nominal-6s.yaml"
 KEYS="$WORK/keys"
@@ -139,6 +142,31 @@ case_rogue-insecure() {
   grep -q "exo/joint_measurement reader: [1-9][0-9]* samples" "$WORK/open-rogue.log" ||
     fail "without security the rogue read no measurement"
   log "rogue-insecure: without security the rogue's commands reach the plant ($foreign refused as foreign by admission)"
+}
+
+case_estop() {
+  claim_domain "$offset"
+  SET_OPTS=(--security "$KEYS")
+  start_set es "$scenario" "$d" realtime 0 monitor controller observer plant
+  wait_for_line "$WORK/es-plant.log" "exo-plant: running" 40
+  local rc=0
+  "$BIN/exo-estop" engage --domain "$d" --timeout-s 2 > "$WORK/estop-rogue.log" 2>&1 || rc=$?
+  [ $rc -eq 3 ] || { cat "$WORK/estop-rogue.log"; fail "exo-estop without a certificate exited $rc, not 3"; }
+  grep -q "no plant of device 'exo' subscribed to the e-stop" "$WORK/estop-rogue.log" || fail "the rogue e-stop's error"
+  rc=0
+  "$BIN/exo-estop" engage --domain "$d" --security "$KEYS" --reason "security test" --timeout-s 5 \
+    > "$WORK/estop-operator.log" 2>&1 || rc=$?
+  cat "$WORK/estop-operator.log"
+  [ $rc -eq 0 ] || fail "the operator's exo-estop exited $rc, not 0 (acknowledged)"
+  grep -q "the plant acknowledged: e-stop latched" "$WORK/estop-operator.log" || fail "no acknowledgement"
+  wait_exit es-plant 30
+  [ "${RC[es-plant]}" -eq 5 ] || fail "the plant exited ${RC[es-plant]}, not 5 (ended with the e-stop latched)"
+  for label in es-observer es-controller es-monitor; do
+    wait_exit "$label" 30
+    [ "${RC[$label]}" -eq 0 ] || fail "$label exited ${RC[$label]}, not 0"
+  done
+  grep -q "e-stop: 1 engagement(s)" "$WORK/es-plant.log" || fail "the plant did not count one engagement"
+  log "estop: without a certificate no plant reached (exit 3); the operator's identity latched it (acknowledged), plant exit 5"
 }
 
 for c in "${cases[@]}"; do
