@@ -250,6 +250,7 @@ enum class HostFieldKind {
   text,          ///< a non-empty string
   login,         ///< a user or an address: non-empty, no blanks, not starting with '-' (an ssh option)
   absolute_path, ///< a path starting with '/'
+  optional_absolute_path,  ///< a path starting with '/', or "" for none (a variable's default)
   port,          ///< an integer 1..65535
   key_checking,  ///< yes | accept-new
   environment,   ///< a map NAME -> scalar
@@ -273,7 +274,7 @@ constexpr std::array kHostFields{
     HostField{"working_dir", true, HostFieldKind::absolute_path, &HostSpec::working_dir},
     HostField{"bin_dir", true, HostFieldKind::absolute_path, &HostSpec::bin_dir},
     HostField{"env", false, HostFieldKind::environment, nullptr},
-    HostField{"security", false, HostFieldKind::absolute_path, &HostSpec::security},
+    HostField{"security", false, HostFieldKind::optional_absolute_path, &HostSpec::security},
 };
 
 std::vector<std::pair<std::string, std::string>> parse_environment(const Reader& reader, const Expander& expand,
@@ -315,6 +316,11 @@ void read_host_field(const Reader& reader, const Expander& expand, const HostFie
       break;
     case HostFieldKind::absolute_path:
       if (text.empty() || text.front() != '/') {
+        reader.fail(value, key_path, fmt::format("'{}' is not an absolute path", text));
+      }
+      break;
+    case HostFieldKind::optional_absolute_path:
+      if (!text.empty() && text.front() != '/') {
         reader.fail(value, key_path, fmt::format("'{}' is not an absolute path", text));
       }
       break;
@@ -685,8 +691,8 @@ LaunchPlan parse_launch_file(const std::string& yaml_text, const std::string& or
     plan.transport = parse_transport(reader, expand, transport, "transport");
   }
   if (const YAML::Node security = root["security"]) {
-    plan.security = expand(security, "security");
-    if (plan.security.empty() || plan.security.front() != '/') {
+    plan.security = expand(security, "security");  // "" = none (a variable's default)
+    if (!plan.security.empty() && plan.security.front() != '/') {
       reader.fail(security, "security", fmt::format("'{}' is not an absolute path (write ${{launch_dir}}/...)", plan.security));
     }
   }

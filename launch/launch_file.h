@@ -92,8 +92,8 @@ struct LaunchPlan {
   /// `discovery_server:`: the address processes get as --discovery-server ADDRESS:PORT; the server
   /// itself is the service process at the front of `processes` (fastdds discovery -i 0 ...).
   std::optional<std::string> discovery_server;
-  /// `security:` (absolute): the keystore every exo program on this host (and on a host without
-  /// its own `security:`) gets as --security; "" = no DDS Security (docs/security.md).
+  /// `security:` (absolute, or "" for none): the keystore every exo program on this host (and on
+  /// a host without its own `security:`) gets as --security; "" = no DDS Security (docs/security.md).
   std::string security;
 
   [[nodiscard]] bool has_terminal_process() const noexcept;

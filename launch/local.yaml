@@ -1,7 +1,7 @@
 # The four processes of the distributed run on this host (docs/launch.md):
 #   exo-launch launch/local.yaml [--set scenario=scenarios/noise.yaml] [--set domain_id=7]
 #                                [--set mode=lockstep] [--set device=left-leg]
-#                                [--set run_folder=runs/my-run]
+#                                [--set run_folder=runs/my-run] [--set security=/abs/keys]
 # The run ends when the monitor (the terminal process) has written its summary and exited; the
 # others are then stopped with SIGINT. ${build_dir} is the folder of exo-launch, where the build
 # puts exo-plant & co (override: --set build_dir=...).
@@ -12,6 +12,8 @@ variables:
   mode: realtime
   device: exo      # the device name: every process (and the e-stop) joins only this device's endpoints
   run_folder: ""   # "" = runs/<scenario>-<mode>-<date-time>
+  security: ""     # a keystore (exo-security create): DDS Security on every process; "" = off
+security: ${security}
 processes:
   - name: plant
     command: ${build_dir}/exo-plant
