@@ -16,7 +16,11 @@ source "$(dirname "$0")/lib.sh"
 claim_domain "$3"
 device=${4:-exo}
 [ $# -lt 4 ] || SET_OPTS=(--device "$device")
-scenario="$HERE/nominal-10kHz-4s.yaml"
+# 8 s of nominal-10kHz-4s.yaml (80 000 samples): A must still run once B is up 2.5 s after A's
+# start, and an idle host runs the 4 s file's 40 000 samples in 2.3 s.
+scenario="$WORK/nominal-10kHz-8s.yaml"
+sed 's/^duration_s: 4.0$/duration_s: 8.0/; s/end_s: 4.0}/end_s: 8.0}/' "$HERE/nominal-10kHz-4s.yaml" > "$scenario"
+[ "$(grep -c '8\.0' "$scenario")" -eq 3 ] || fail "nominal-10kHz-4s.yaml changed: its copy is not 8 s long"
 
 run_sim "$scenario" "$WORK/sim"
 start_set A "$scenario" "$d" lockstep 0 monitor controller observer plant

@@ -5,7 +5,9 @@
 //   --try publish-commands  a torque command writer: NaN, ±100 N·m and in-range but wrong
 //                           (hip +3, knee −3 N·m) commands, three every millisecond, seqs counting
 //                           up from 0 (it cannot read the plant's)
-// for --seconds; both may be given (one participant). Prints one line per endpoint: refused (the
+// for --seconds; both may be given (one participant). --no-command-reader leaves out the reader of
+// exo/torque_command: without security the controller would count it as a plant-side reader of its
+// commands, and a silent one makes it refuse to start (as it should). Prints one line per endpoint: refused (the
 // creation error), or what it sent or received and the most peers of other participants it ever
 // matched (its own reader and writer of exo/torque_command match each other, and its samples reach
 // its own reader: neither is counted). Exit 0, 7 if an endpoint was refused, 2 for bad options.
@@ -125,10 +127,10 @@ void track(Probe& probe) {
   track(probe.logs, 0);
 }
 
-void open_readers(Probe& probe) {
+void open_readers(Probe& probe, bool command_reader) {
   open_reader(probe, probe.measurements);
   open_reader(probe, probe.estimates);
-  open_reader(probe, probe.commands);
+  if (command_reader) open_reader(probe, probe.commands);
   open_reader(probe, probe.logs);
 }
 
@@ -154,6 +156,8 @@ int main(int argc, char** argv) {
   app.add_option("--try", actions)->required()->check(CLI::IsMember({"publish-commands", "read-control"}));
   app.add_option("--security", security_dir, "keystore: join with --role's identity");
   app.add_option("--role", role, "the keystore role to join as");
+  bool no_command_reader = false;
+  app.add_flag("--no-command-reader", no_command_reader, "read-control: no reader of exo/torque_command");
   app.add_flag_function("--udp", [&transport](std::int64_t) { transport = exo::dds::TransportKind::udp; });
   try {
     app.parse(argc, argv);
@@ -173,7 +177,7 @@ int main(int argc, char** argv) {
     const auto wants = [&actions](const char* action) {
       return std::find(actions.begin(), actions.end(), action) != actions.end();
     };
-    if (wants("read-control")) open_readers(probe);
+    if (wants("read-control")) open_readers(probe, !no_command_reader);
     if (wants("publish-commands")) {
       writing_commands = true;
       publish_commands(probe, seconds);

@@ -15,7 +15,7 @@
 #   estop         a secure real-time run: exo-estop without a certificate reaches no plant (exit 3),
 #                 with the operator's identity it latches the plant (acknowledged, exit 0); the
 #                 plant ends latched (exit 5), the others 0
-#   rogue-insecure the same rogue against the same run without security: the plant counts its
+#   rogue-insecure the same rogue (but its command reader) against the same run without security: the plant counts its
 #                 commands as foreign and the rogue reads the run (so the secure case's zeros are
 #                 the security's doing)
 # Usage: security_test.sh <bin-dir> <source-dir> <domain-offset> [CASE...]   (default: every case)
@@ -103,14 +103,18 @@ case_permissions() {
   log "permissions: monitor identity refused a command writer and readers of the 3 control topics; its sample-log reader created"
 }
 
-# rogue_run TAG SECURE: a lockstep run with the rogue writing and reading all along.
+# rogue_run TAG SECURE [PROBE_OPTS...]: a lockstep run with the rogue writing and reading all along.
 rogue_run() {
   local tag=$1 secure=$2
+  shift 2
   claim_domain "$offset"
   SET_OPTS=()
   [ "$secure" -eq 1 ] && SET_OPTS=(--security "$KEYS")
   start_set "$tag" "$scenario" "$d" lockstep 0 monitor controller observer plant
-  start "$tag-rogue" security_probe --domain "$d" --try read-control --try publish-commands --seconds 8
+  # Without security, a rogue there before the plant matched would be pinned as a peer and refused
+  # for its silence (the start rule): the insecure case starts it once the run is under way.
+  [ "$secure" -eq 1 ] || wait_for_line "$WORK/$tag-plant.log" "exo-plant: running" 40
+  start "$tag-rogue" security_probe --domain "$d" --try read-control --try publish-commands --seconds 8 "$@"
   wait_set "$tag" 60 0
   wait_exit "$tag-rogue" 30
   [ "${RC[$tag-rogue]}" -eq 0 ] || fail "$tag: the rogue failed"
@@ -133,7 +137,9 @@ case_rogue() {
 }
 
 case_rogue-insecure() {
-  rogue_run open 0
+  # Its command reader stays out: without security the controller would take it for a plant-side
+  # reader of its commands (the start rule's own defence against it is not under test here).
+  rogue_run open 0 --no-command-reader
   local foreign
   foreign=$(sed -n 's/.*rejected commands: .*foreign \([0-9]*\);.*/\1/p' "$WORK/open-plant.log")
   [ "${foreign:-0}" -gt 0 ] || fail "without security the plant counted no foreign command: the rogue never reached it"
