@@ -30,6 +30,10 @@ sec::Clock::time_point parse_time_option(const std::string& text, const char* op
 }
 
 int check(const fs::path& keystore, int warn_days) {
+  std::error_code error;
+  if (!fs::is_directory(keystore, error)) {
+    throw sec::SecurityError(keystore.string() + ": no such keystore folder (make one with exo-security create)");
+  }
   const auto now = sec::Clock::now();
   int problems = 0;
   for (const sec::CheckedFile& line : sec::check_keystore(keystore, now)) {

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # DDS Security with real processes (docs/security.md). One keystore (exo-security create), cases:
 #   keystore      check lists every file usable (exit 0); export gives a host only its roles' files
-#                 and no CA key; an expired role makes check exit 1 naming its file
+#                 and no CA key; an expired role makes check exit 1 naming its file; a missing
+#                 keystore exit 2
 #   refusals      each process refuses to start (exit 2, before joining the domain) naming the
 #                 file: an expired certificate, permissions re-signed by another CA (openssl smime,
 #                 as a forger would), another role's identity, a missing keystore
@@ -48,6 +49,10 @@ case_keystore() {
   [ $rc -eq 1 ] || fail "check of an expired role exited $rc, not 1"
   grep -q "^FAIL  controller/cert.pem .*expired on 2020-01-02" "$WORK/check-expired.log" ||
     { cat "$WORK/check-expired.log"; fail "check did not name the expired certificate"; }
+  rc=0
+  "$BIN/exo-security" check "$WORK/nowhere" > "$WORK/check-nowhere.log" 2>&1 || rc=$?
+  [ $rc -eq 2 ] && grep -q "nowhere: no such keystore folder" "$WORK/check-nowhere.log" ||
+    fail "check of a missing keystore exited $rc: $(cat "$WORK/check-nowhere.log")"
   log "keystore: check 15 files ok; export observer,controller: 12 files, no CA key; expired controller: check exit 1 naming controller/cert.pem"
 }
 
