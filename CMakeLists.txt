@@ -48,9 +48,9 @@ add_subdirectory(tools)
 # components/dds_transport; the scenarios; the launch files, whose ${launch_dir}/../scenarios and
 # ${build_dir} then point at share/exo/scenarios and bin/), the documentation in share/doc/exo/.
 include(GNUInstallDirs)
-set(exo_programs exo-sim exo-launch exo-estop)
+set(exo_programs exo-sim exo-launch)
 if(EXO_BUILD_DDS)
-  list(APPEND exo_programs exo-plant exo-observer exo-controller exo-monitor exo-security)
+  list(APPEND exo_programs exo-plant exo-observer exo-controller exo-monitor exo-estop exo-doctor exo-security)
 endif()
 install(TARGETS ${exo_programs} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES idl/qos_profiles.xml idl/exo.idl DESTINATION ${CMAKE_INSTALL_DATADIR}/exo)

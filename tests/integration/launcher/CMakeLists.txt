@@ -20,9 +20,13 @@ set(exo_launcher_cases
   RunEndsWhenTheTerminalProcessExits=terminal
   LeftoverDescendantsAreStoppedAtTheEnd=leftovers
   StaleFastDdsShmFilesOfTheRunAreRemoved=shm
-  TransportAndDiscoveryServerReachTheExoPrograms=transport
-  TheKeystoreReachesTheExoPrograms=security
-  ADomainInUseByTheDeviceIsRefusedBeforeAnythingStarts=domain_in_use)
+  TransportAndDiscoveryServerReachTheExoPrograms=transport)
+# These run the real exo-security, exo-doctor and exo-plant (built with EXO_BUILD_DDS only).
+if(TARGET exo-plant)
+  list(APPEND exo_launcher_cases
+    TheKeystoreReachesTheExoPrograms=security
+    ADomainInUseByTheDeviceIsRefusedBeforeAnythingStarts=domain_in_use)
+endif()
 
 foreach(entry IN LISTS exo_launcher_cases)
   string(REPLACE "=" ";" pair "${entry}")

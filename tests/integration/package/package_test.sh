@@ -19,7 +19,7 @@ log "package: $(basename "$deb"), $(stat -c %s "$deb") bytes"
 
 dpkg-deb -c "$deb" | awk '{print $6}' | sed 's|^\./||' > "$WORK/contents.txt"
 for f in usr/bin/exo-sim usr/bin/exo-plant usr/bin/exo-observer usr/bin/exo-controller usr/bin/exo-monitor \
-         usr/bin/exo-launch usr/bin/exo-estop usr/share/exo/qos_profiles.xml usr/share/exo/exo.idl \
+         usr/bin/exo-launch usr/bin/exo-estop usr/bin/exo-doctor usr/bin/exo-security usr/share/exo/qos_profiles.xml usr/share/exo/exo.idl \
          usr/share/exo/scenarios/nominal.yaml usr/share/exo/launch/local.yaml usr/share/doc/exo/README.md \
          usr/share/doc/exo/safety.md; do
   grep -qx "$f" "$WORK/contents.txt" || fail "the package has no $f"
