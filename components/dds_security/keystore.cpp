@@ -37,14 +37,18 @@ constexpr auto backdate = std::chrono::hours{1};
 
 std::string common_name_of(std::string_view role) { return "exo-" + std::string{role}; }
 
-std::string xml_time(Clock::time_point time) {
+/// `time` in UTC, as strftime's `format` writes it.
+std::string utc_text(Clock::time_point time, const char* format) {
   const std::time_t t = Clock::to_time_t(time);
   std::tm parts{};
   ::gmtime_r(&t, &parts);
-  std::array<char, 32> text{};
-  std::strftime(text.data(), text.size(), "%Y-%m-%dT%H:%M:%S", &parts);
-  return text.data();
+  std::ostringstream text;
+  text << std::put_time(&parts, format);
+  return text.str();
 }
+
+/// The permissions documents' validity format (read back by parse_time()).
+std::string xml_time(Clock::time_point time) { return utc_text(time, "%Y-%m-%dT%H:%M:%S"); }
 
 std::string domains_xml(const KeystoreOptions& o, const char* indent) {
   return std::string{indent} + "<domains><id_range><min>" + std::to_string(o.domain_min) + "</min><max>" +
@@ -234,14 +238,7 @@ std::string permissions_problem(const std::string& document, const std::string& 
 
 }  // namespace
 
-std::string format_time(Clock::time_point time) {
-  const std::time_t t = Clock::to_time_t(time);
-  std::tm parts{};
-  ::gmtime_r(&t, &parts);
-  std::array<char, 40> text{};
-  std::strftime(text.data(), text.size(), "%Y-%m-%d %H:%M:%S UTC", &parts);
-  return text.data();
-}
+std::string format_time(Clock::time_point time) { return utc_text(time, "%Y-%m-%d %H:%M:%S UTC"); }
 
 std::optional<Clock::time_point> parse_time(std::string_view text) {
   std::tm parts{};
@@ -359,6 +356,26 @@ void renew_role(const fs::path& keystore, std::string_view role_name, const Rene
                         ", before the certificate would: make a new keystore");
   }
   issue_role(keystore, *role, o, not_before, not_after, identity_ca, permissions_ca);
+}
+
+void export_roles(const fs::path& keystore, const std::vector<std::string>& role_list, const fs::path& out) {
+  std::error_code error;
+  if (fs::exists(out, error) && !(fs::is_directory(out, error) && fs::is_empty(out, error))) {
+    throw SecurityError(out.string() + ": exists and is not empty");
+  }
+  for (const auto& role : role_list) (void)participant_files(keystore, role);  // refuses a bad role or file
+  make_folder(out, 0755);
+  const auto copy = [&](const fs::path& relative) {
+    fs::copy_file(keystore / relative, out / relative, fs::copy_options::overwrite_existing, error);
+    if (error) throw SecurityError((out / relative).string() + ": cannot be written (" + error.message() + ")");
+  };
+  for (const char* shared : {identity_ca_file, permissions_ca_file, governance_document, governance_file}) copy(shared);
+  for (const auto& role : role_list) {
+    make_folder(out / role, 0700);
+    for (const char* file : {certificate_file, key_file, permissions_document, permissions_file}) {
+      copy(fs::path{role} / file);
+    }
+  }
 }
 
 std::vector<CheckedFile> check_keystore(const fs::path& keystore, Clock::time_point now) {

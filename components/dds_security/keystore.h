@@ -71,6 +71,12 @@ struct RenewOptions {
 };
 void renew_role(const std::filesystem::path& keystore, std::string_view role, const RenewOptions& options);
 
+/// What a host needs for `roles` (both CA certificates, the governance, each role's folder; no CA
+/// key) copied into `out` (made; it must not exist or be empty), modes kept (keys 0600). Every
+/// role's files are checked first (participant_files()). Throws SecurityError naming the file.
+void export_roles(const std::filesystem::path& keystore, const std::vector<std::string>& roles,
+                  const std::filesystem::path& out);
+
 /// One line of `exo-security check`.
 struct CheckedFile {
   std::string file;       ///< relative to the keystore

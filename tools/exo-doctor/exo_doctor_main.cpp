@@ -127,16 +127,20 @@ int main(int argc, char** argv) {
   }
 
   using namespace exo::doctor;
+  // Who is on domain d, seen by a participant with this command line's QoS, transport and identity.
+  const auto scan_domain = [&](int d) {
+    exo::dds::ParticipantOptions options = exo::dds::ParticipantOptions::named("exo-doctor", d);
+    options.qos_file = qos_file;
+    options.transport = transport;
+    options.discovery_server = discovery_server;
+    options.security_dir = security_dir;
+    options.security_role = "doctor";
+    return exo::dds::scan_participants(options, std::chrono::milliseconds(listen_ms));
+  };
   if (domain_free) {
     try {
       const int d = exo::dds::resolve_domain_id(domain);
-      exo::dds::ParticipantOptions options = exo::dds::ParticipantOptions::named("exo-doctor", d);
-      options.qos_file = qos_file;
-      options.transport = transport;
-      options.discovery_server = discovery_server;
-      options.security_dir = security_dir;
-      options.security_role = "doctor";
-      const auto scan = exo::dds::scan_participants(options, std::chrono::milliseconds(listen_ms));
+      const auto scan = scan_domain(d);
       const Finding who = judge_domain(d, scan, exo::dds::build_identity(), local_ipv4(), device).front();
       std::cout << "exo-doctor: " << who.detail << (who.fix.empty() ? "" : " (" + who.fix + ")") << "\n" << std::flush;
       return who.verdict == Verdict::ok ? 0 : 1;
@@ -164,13 +168,7 @@ int main(int argc, char** argv) {
     const int d = exo::dds::resolve_domain_id(domain);
     findings.push_back(judge_firewall(d, nft_ruleset()));
     if (!no_scan) {
-      exo::dds::ParticipantOptions options = exo::dds::ParticipantOptions::named("exo-doctor", d);
-      options.qos_file = qos_file;
-      options.transport = transport;
-      options.discovery_server = discovery_server;
-      options.security_dir = security_dir;
-      options.security_role = "doctor";
-      const auto scan = exo::dds::scan_participants(options, std::chrono::milliseconds(listen_ms));
+      const auto scan = scan_domain(d);
       for (auto& f : judge_domain(d, scan, exo::dds::build_identity(), local_ipv4(), device)) findings.push_back(std::move(f));
     }
   } catch (const std::invalid_argument& e) {

@@ -10,8 +10,6 @@
 #include <string>
 #include <vector>
 
-#include <sys/stat.h>
-
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -53,25 +51,6 @@ int check(const fs::path& keystore, int warn_days) {
   std::cout << (problems == 0 ? "exo-security: keystore usable\n"
                               : fmt::format("exo-security: {} problem(s)\n", problems));
   return problems == 0 ? 0 : 1;
-}
-
-void export_roles(const fs::path& keystore, const std::vector<std::string>& role_list, const fs::path& out) {
-  std::error_code error;
-  if (fs::exists(out, error) && !(fs::is_directory(out, error) && fs::is_empty(out, error))) {
-    throw sec::SecurityError(out.string() + ": exists and is not empty");
-  }
-  for (const auto& role : role_list) (void)sec::participant_files(keystore, role);  // refuses a bad role or file
-  fs::create_directories(out);
-  const auto copy = [&](const fs::path& relative) {
-    fs::create_directories((out / relative).parent_path());
-    fs::copy_file(keystore / relative, out / relative, fs::copy_options::overwrite_existing);
-  };
-  for (const char* shared : {"identity_ca.pem", "permissions_ca.pem", "governance.xml", "governance.p7s"}) copy(shared);
-  for (const auto& role : role_list) {
-    fs::create_directories(out / role);
-    ::chmod((out / role).c_str(), 0700);
-    for (const char* file : {"cert.pem", "key.pem", "permissions.xml", "permissions.p7s"}) copy(fs::path{role} / file);
-  }
 }
 
 }  // namespace
@@ -146,7 +125,7 @@ int main(int argc, char** argv) {
                                "{}/ folder and restart the process\n", role, keystore, role);
       return 0;
     }
-    export_roles(keystore, export_list, out);
+    sec::export_roles(keystore, export_list, out);
     std::cout << fmt::format("exo-security: {} exported to {} (no CA key)\n", fmt::join(export_list, ", "), out);
     return 0;
   } catch (const std::exception& e) {

@@ -257,41 +257,23 @@ PY
 
 # --- DDS Security across the hosts: each host holds only its roles' identities ------------------
 # The keystore stays with the launcher (a); b gets an export of the observer's and the
-# controller's identities, c of the monitor's (no CA key anywhere but a): hosts[].security.
+# controller's identities, c of the monitor's (no CA key anywhere but a): hosts[].security, through
+# three_hosts.yaml's security variables.
 "$BIN/exo-security" create "$WORK/keystore" > /dev/null || fail "exo-security create failed"
 "$BIN/exo-security" export "$WORK/keystore" --roles observer,controller --to "$WORK/host-b-keys" > /dev/null
 "$BIN/exo-security" export "$WORK/keystore" --roles monitor --to "$WORK/host-c-keys" > /dev/null
 [ ! -e "$WORK/host-b-keys/private" ] && [ ! -e "$WORK/host-c-keys/controller" ] || fail "an export holds more than its roles"
-python3 - "$LAUNCH_FILE" "$WORK/three_hosts_secure.yaml" "$WORK/keystore" "$WORK/host-b-keys" "$WORK/host-c-keys" << 'PY'
-import sys
-source, target, keystore, keys_b, keys_c = sys.argv[1:6]
-lines, in_hosts, host = [], False, None
-for line in open(source):
-    if line.startswith("hosts:"):
-        lines.append(f"security: {keystore}\n")
-        in_hosts = True
-    elif not line.startswith(" "):
-        in_hosts = False
-    lines.append(line)
-    if in_hosts and line.startswith("  - name: "):
-        host = line.split(":", 1)[1].strip()
-    if in_hosts and line.strip().startswith("bin_dir:"):
-        lines.append(f"    security: {keys_b if host == 'b' else keys_c}\n")
-open(target, "w").writelines(lines)
-PY
-grep -c "security:" "$WORK/three_hosts_secure.yaml" | grep -qx 3 || fail "the secure launch file has not 3 security keys"
+SECURE_SETS=(--set "security=$WORK/keystore" --set "security_b=$WORK/host-b-keys" --set "security_c=$WORK/host-c-keys")
 run_sim "$WORK/short.yaml" "$WORK/sim-short"
-plain_launch_file=$LAUNCH_FILE
-LAUNCH_FILE="$WORK/three_hosts_secure.yaml"
-launch secure-dry-run --dry-run
+launch secure-dry-run --dry-run "${SECURE_SETS[@]}"
 # command_of P: the dry run's (multi-line) command of process P.
 command_of() { awk -v p="  $1: host " 'index($0, p) == 1 { on = 1; next } /^  [a-z_]+: host / { on = 0 } on' "$WORK/secure-dry-run.out"; }
 for p in observer:b controller:b monitor:c; do
   command_of "${p%:*}" | grep -qF -- "--security $WORK/host-${p#*:}-keys" ||
     { show secure-dry-run; fail "${p%:*}'s command on ${p#*:} does not give ${p#*:}'s keys"; }
 done
-launch secure --set "scenario=$WORK/short.yaml" --set mode=lockstep --set "run_folder=$WORK/secure-run"
-LAUNCH_FILE=$plain_launch_file
+launch secure --set "scenario=$WORK/short.yaml" --set mode=lockstep --set "run_folder=$WORK/secure-run" \
+  "${SECURE_SETS[@]}"
 [ "$RC_LAUNCH" -eq 0 ] || { show secure; fail "the secure lockstep run exited $RC_LAUNCH"; }
 for p in plant observer controller monitor; do
   grep -q "secure as $p" "$WORK/secure.all" || { show secure; fail "$p did not run secure"; }

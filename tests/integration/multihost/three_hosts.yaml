@@ -17,6 +17,10 @@ variables:
   work_dir: /tmp
   bin_dir: /opt/exo/bin
   bin_dir_c: ${bin_dir}
+  security: ""       # the keystore here (exo-security create): DDS Security on every process; "" = off
+  security_b: ""     # on b: an exo-security export of its roles ("" = the keystore above)
+  security_c: ""
+security: ${security}
 hosts:
   - name: b
     address: ${address_b}
@@ -26,6 +30,7 @@ hosts:
     working_dir: ${work_dir}
     bin_dir: ${bin_dir}
     env: {EXO_HOST_NAME: b}
+    security: ${security_b}
   - name: c
     address: ${address_c}
     user: ${user}
@@ -34,6 +39,7 @@ hosts:
     known_hosts_file: ${known_hosts_file}
     working_dir: ${work_dir}
     bin_dir: ${bin_dir_c}
+    security: ${security_c}
 processes:
   - name: plant
     command: ${build_dir}/exo-plant

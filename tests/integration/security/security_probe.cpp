@@ -49,6 +49,7 @@ struct Probe {
   exo::dds::DdsParticipant& participant;
   exo::SampleSource own;
   bool refused = false;
+  bool writes_commands = false;  ///< its own command writer exists (and matches its command reader)
   Counted<exo_msgs::JointMeasurement> measurements;
   Counted<exo_msgs::StateEstimate> estimates;
   Counted<exo_msgs::TorqueCommand> commands;
@@ -66,6 +67,7 @@ void publish_commands(Probe& probe, double seconds) {
     probe.refused = true;
     return;
   }
+  probe.writes_commands = true;
   const int own_readers = probe.commands.reader ? 1 : 0;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t seq = 0, written = 0, failed = 0;
@@ -118,12 +120,10 @@ void report_reader(const Counted<T>& counted) {
                            exo::dds::TopicTraits<T>::topic_name, counted.samples.load(), counted.most_matched);
 }
 
-bool writing_commands = false;
-
 void track(Probe& probe) {
   track(probe.measurements, 0);
   track(probe.estimates, 0);
-  track(probe.commands, writing_commands ? 1 : 0);
+  track(probe.commands, probe.writes_commands ? 1 : 0);
   track(probe.logs, 0);
 }
 
@@ -179,7 +179,6 @@ int main(int argc, char** argv) {
     };
     if (wants("read-control")) open_readers(probe, !no_command_reader);
     if (wants("publish-commands")) {
-      writing_commands = true;
       publish_commands(probe, seconds);
     } else {
       const auto until = Clock::now() + std::chrono::duration<double>(seconds);
