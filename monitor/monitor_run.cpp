@@ -93,7 +93,15 @@ int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
     if (rt::wait_for_stop(std::chrono::milliseconds(10))) break;
   }
   const bool plant_lost = core.state().end == RunEnd::plant_lost;
-  if (plant_lost) {
+  // A plant gone before its first record never ran with this monitor: it refused its own start (a
+  // second system's plant), so this monitor did not start either (exit 3, as the observer's and
+  // the controller's same rule, components/dds_node).
+  const bool never_started = plant_lost && core.state().rows == 0;
+  if (never_started) {
+    err << "exo-monitor: error: the matched peers left before the first sample (the plant: no status for "
+        << core.state().plant_silence_ns / 1'000'000 << " ms): refused at its start? Not starting\n"
+        << std::flush;
+  } else if (plant_lost) {
     err << "exo-monitor: error: peer lost: no status from the matched plant for "
         << core.state().plant_silence_ns / 1'000'000 << " ms (limit "
         << std::chrono::milliseconds(plant_status_silence_limit).count() << " ms)"
@@ -119,6 +127,7 @@ int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
         << results.summary.dump(2) << "\n";
   }
   if (io_failed) return exit_codes::io_error;
+  if (never_started) return exit_codes::peers_missing;
   if (plant_lost) return exit_codes::peer_lost;
   return core.state().interrupted ? exit_codes::interrupted : exit_codes::finished;
 }

@@ -55,11 +55,11 @@ for role in plant observer controller monitor; do
       "$WORK/$label.log" ||
       fail "$label gave neither the duplicate nor missing peers as its reason"
   fi
-  # An observer or controller may have matched B's own plant before that plant refused: it was
-  # ready, then left without a sample when its plant did (exit 3, no sample processed).
+  # An observer, controller or monitor may have matched B's own plant before that plant refused: it
+  # was ready, then left without a sample when its plant did (exit 3, no sample processed or logged).
   if grep -q "ready on domain\|exo-plant: running\|exo-monitor: logging" "$WORK/$label.log"; then
     grep -q "exo-$role: error: the matched peers left before the first sample" "$WORK/$label.log" &&
-      grep -q "exo-$role: 0 samples," "$WORK/$label.log" || fail "$label started"
+      grep -Eq "exo-$role: 0 (samples,|of [0-9]+ samples logged)" "$WORK/$label.log" || fail "$label started"
   fi
 done
 [ $named -gt 0 ] || fail "none of B's processes saw A: nothing was shown"
