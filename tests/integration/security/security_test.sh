@@ -90,15 +90,17 @@ case_refusals() {
 case_permissions() {
   claim_domain "$offset"
   local rc=0
+  # Fast DDS logs the refusal itself on stderr, asynchronously: kept apart so it cannot split the
+  # probe's own line.
   "$BIN/security_probe" --domain "$d" --security "$KEYS" --role monitor --try publish-commands --seconds 0.5 \
-    > "$WORK/probe-monitor-write.log" 2>&1 || rc=$?
-  cat "$WORK/probe-monitor-write.log" | grep -v "^\[\|^.\[" || true
+    > "$WORK/probe-monitor-write.log" 2> "$WORK/probe-monitor-write.err" || rc=$?
+  cat "$WORK/probe-monitor-write.log"
   [ $rc -eq 7 ] || fail "the monitor's identity: publish-commands exited $rc, not 7 (refused)"
   grep -q "exo/torque_command writer refused: .*role monitor may not publish it" "$WORK/probe-monitor-write.log" ||
     fail "the command writer's refusal does not name the role"
   rc=0
   "$BIN/security_probe" --domain "$d" --security "$KEYS" --role monitor --try read-control --seconds 0.5 \
-    > "$WORK/probe-monitor-read.log" 2>&1 || rc=$?
+    > "$WORK/probe-monitor-read.log" 2> "$WORK/probe-monitor-read.err" || rc=$?
   [ $rc -eq 7 ] || fail "the monitor's identity: read-control exited $rc, not 7"
   for topic in joint_measurement state_estimate torque_command; do
     grep -q "exo/$topic reader refused: .*role monitor may not read it" "$WORK/probe-monitor-read.log" ||
