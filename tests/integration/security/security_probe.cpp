@@ -27,6 +27,7 @@
 #include <fmt/format.h>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/log/Log.hpp>
 
 #include "dds_transport/exo_types.h"
 #include "dds_transport/participant.h"
@@ -164,6 +165,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? exo::exit_codes::finished : exo::exit_codes::bad_input;
   }
+  // Fast DDS logs a refused endpoint on stdout from its own thread, which can split the probe's
+  // lines there; the probe reports each refusal itself.
+  eprosima::fastdds::dds::Log::ClearConsumers();
   try {
     auto options = exo::dds::ParticipantOptions::named("intruder", domain);
     options.security_dir = security_dir;

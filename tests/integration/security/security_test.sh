@@ -90,8 +90,6 @@ case_refusals() {
 case_permissions() {
   claim_domain "$offset"
   local rc=0
-  # Fast DDS logs the refusal itself on stderr, asynchronously: kept apart so it cannot split the
-  # probe's own line.
   "$BIN/security_probe" --domain "$d" --security "$KEYS" --role monitor --try publish-commands --seconds 0.5 \
     > "$WORK/probe-monitor-write.log" 2> "$WORK/probe-monitor-write.err" || rc=$?
   cat "$WORK/probe-monitor-write.log"
