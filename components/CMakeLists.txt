@@ -20,6 +20,7 @@ add_subdirectory(scenario)
 add_subdirectory(closed_loop)
 add_subdirectory(safety)
 add_subdirectory(run_output)
+add_subdirectory(mcap)  # MCAP recording files (optional zstd/lz4)
 add_subdirectory(simulator)
 
 # Real-time helpers (no DDS), then what needs the IDL: the Fast DDS transport layer, the process
