@@ -9,6 +9,7 @@ add_subdirectory(scenario)
 add_subdirectory(closed_loop)
 add_subdirectory(safety)
 add_subdirectory(run_output)
+add_subdirectory(mcap)
 
 # Real-time helpers and the Fast DDS transport layer.
 add_subdirectory(realtime)
