@@ -16,6 +16,7 @@ packages=(
   fastdds-tools iptables   # exo-launch's discovery_server (fastdds discovery); the multihost test blocks multicast
   libnetfilter-queue-dev   # exo-packet-delayer (tests/support): the network fault test's delay and loss
   tcpdump   # the security test's capture (tests/integration/security)
+  libzstd-dev liblz4-dev   # MCAP chunk compression (components/mcap); without them only uncompressed chunks
 )
 
 missing=()
@@ -31,6 +32,16 @@ if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
   "${sudo_cmd[@]}" apt-get -o DPkg::Lock::Timeout=600 update -qq
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The reference MCAP reader the live.mcap_reference_reader test runs (pinned in its package-lock.json).
+if [ ! -d tests/live/mcap/node_modules ]; then
+  if command -v npm >/dev/null 2>&1; then
+    echo "exo setup: installing the @mcap/core reference reader into tests/live/mcap"
+    npm ci --prefix tests/live/mcap --no-audit --no-fund
+  else
+    echo "exo setup: npm not installed: skipping tests/live/mcap (live.mcap_reference_reader will skip)"
+  fi
 fi
 
 if [ "${1:-}" = "--no-build" ]; then exit 0; fi

@@ -1,0 +1,6 @@
+# Live checks against outside reference implementations (label live): they need tools installed
+# by scripts/setup.sh (node and the npm packages of each folder) and skip (exit 77) without them.
+add_test(NAME live.mcap_reference_reader
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mcap/run_reference_reader.sh $<TARGET_FILE:exo-mcap-sample-writer>
+          ${CMAKE_CURRENT_BINARY_DIR}/mcap)
+set_tests_properties(live.mcap_reference_reader PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 300)
