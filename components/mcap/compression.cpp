@@ -15,6 +15,17 @@ namespace {
 // zstd's default level: several hundred MB/s on one core, a good ratio for numeric samples.
 constexpr int kZstdLevel = 3;
 #endif
+#ifdef EXO_MCAP_HAVE_LZ4
+// Independent blocks: LZ4F_compressFrame then needs no heap buffer for the window of linked
+// blocks (it works on the stack), at the cost of a slightly lower ratio. The frame states its
+// content size.
+LZ4F_preferences_t lz4_preferences() {
+  LZ4F_preferences_t preferences{};
+  preferences.frameInfo.blockMode = LZ4F_blockIndependent;
+  preferences.frameInfo.contentSize = 1;  // any non-zero value: LZ4F_compressFrame fills in the size
+  return preferences;
+}
+#endif
 }  // namespace
 
 struct ChunkCompressor::Contexts {
@@ -78,7 +89,10 @@ std::size_t ChunkCompressor::bound(std::size_t input_size) const noexcept {
 #endif
     case Compression::lz4:
 #ifdef EXO_MCAP_HAVE_LZ4
-      return LZ4F_compressFrameBound(input_size, nullptr);
+      {
+        const LZ4F_preferences_t preferences = lz4_preferences();
+        return LZ4F_compressFrameBound(input_size, &preferences);
+      }
 #else
       break;
 #endif
@@ -109,8 +123,9 @@ bool ChunkCompressor::compress(std::span<const std::byte> input, std::vector<std
     }
     case Compression::lz4: {
 #ifdef EXO_MCAP_HAVE_LZ4
+      const LZ4F_preferences_t preferences = lz4_preferences();
       const std::size_t written =
-          LZ4F_compressFrame(output.data(), output.size(), input.data(), input.size(), nullptr);
+          LZ4F_compressFrame(output.data(), output.size(), input.data(), input.size(), &preferences);
       if (LZ4F_isError(written) != 0) {
         error = std::string("lz4 compression failed: ") + LZ4F_getErrorName(written);
         return false;

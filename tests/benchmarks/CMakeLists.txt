@@ -11,3 +11,9 @@ set_tests_properties(benchmark.core.smoke PROPERTIES LABELS bench)
 if(EXO_BUILD_DDS)
   include(dds_floor.cmake)
 endif()
+
+# MCAP write throughput (none/zstd/lz4) against CSV lines with fmt. Run: build/release/bin/exo-mcap-benchmark
+add_executable(exo-mcap-benchmark mcap_benchmark.cpp)
+target_link_libraries(exo-mcap-benchmark PRIVATE exo::mcap fmt::fmt benchmark::benchmark exo::warnings)
+add_test(NAME benchmark.mcap.smoke COMMAND exo-mcap-benchmark --benchmark_min_time=0.01)
+set_tests_properties(benchmark.mcap.smoke PROPERTIES LABELS bench)
