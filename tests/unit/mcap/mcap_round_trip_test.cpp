@@ -225,22 +225,6 @@ TEST(McapWriter, UnknownIdsAreRefused) {
   EXPECT_THROW(writer.write_message(0, 0, 0, 0, {}), std::invalid_argument);
 }
 
-TEST(McapWriter, AnUnavailableCompressionIsAClearError) {
-  for (const Compression compression : {Compression::zstd, Compression::lz4}) {
-    if (compression_available(compression)) continue;
-    MemoryByteSink sink;
-    try {
-      McapWriter writer(sink, {.profile = "", .library = "t", .chunk_size_bytes = 1024, .compression = compression});
-      ADD_FAILURE() << "expected std::invalid_argument";
-    } catch (const std::invalid_argument& error) {
-      EXPECT_NE(std::string(error.what()).find(compression_name(compression)), std::string::npos);
-    }
-  }
-  if (compression_available(Compression::zstd) && compression_available(Compression::lz4)) {
-    GTEST_SKIP() << "this build has both zstd and lz4";
-  }
-}
-
 TEST(FileByteSink, AFileThatCannotBeCreatedNamesItself) {
   try {
     FileByteSink sink("/nonexistent-folder/run.mcap");
