@@ -141,6 +141,44 @@ bool ChunkCompressor::compress(std::span<const std::byte> input, std::vector<std
   return false;
 }
 
+bool decompressed_size_plausible(Compression compression, std::span<const std::byte> input,
+                                 std::uint64_t expected_size, std::string& error) {
+  switch (compression) {
+    case Compression::none:
+      if (input.size() == expected_size) return true;
+      error = "uncompressed chunk holds " + std::to_string(input.size()) + " bytes, its header says " +
+              std::to_string(expected_size);
+      return false;
+    case Compression::zstd: {
+#ifdef EXO_MCAP_HAVE_ZSTD
+      const unsigned long long stated = ZSTD_getFrameContentSize(input.data(), input.size());
+      if (stated == ZSTD_CONTENTSIZE_ERROR) {
+        error = "the chunk's records are not a zstd frame";
+        return false;
+      }
+      if (stated != ZSTD_CONTENTSIZE_UNKNOWN && stated != expected_size) {
+        error = "the zstd frame holds " + std::to_string(stated) + " bytes, the chunk header says " +
+                std::to_string(expected_size);
+        return false;
+      }
+#endif
+      return true;
+    }
+    case Compression::lz4: {
+#ifdef EXO_MCAP_HAVE_LZ4
+      // lz4 cannot compress better than about 255:1 (a match length byte per 255 bytes).
+      if (expected_size / 255 > input.size() + 64) {
+        error = "an lz4 frame of " + std::to_string(input.size()) + " bytes cannot hold the " +
+                std::to_string(expected_size) + " bytes the chunk header says";
+        return false;
+      }
+#endif
+      return true;
+    }
+  }
+  return true;
+}
+
 bool decompress(Compression compression, std::span<const std::byte> input, std::span<std::byte> output,
                 std::string& error) {
   switch (compression) {

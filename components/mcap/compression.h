@@ -3,6 +3,7 @@
 /// built with them (compression_available() says which). Compression::none is always available.
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -37,6 +38,12 @@ class ChunkCompressor {
   Compression compression_;
   std::unique_ptr<Contexts> contexts_;
 };
+
+/// Before allocating for a chunk: false with `error` set if `input` cannot decompress to
+/// `expected_size` bytes (a zstd or lz4 frame that states another content size, or an lz4 frame too
+/// small for that size at lz4's largest ratio).
+bool decompressed_size_plausible(Compression compression, std::span<const std::byte> input,
+                                 std::uint64_t expected_size, std::string& error);
 
 /// Decompresses `input` into `output`, which must come out exactly `output.size()` bytes long.
 /// False with `error` set if the data is corrupt, of another size, or the algorithm is unavailable.

@@ -461,12 +461,11 @@ void McapReader::for_each_message(const std::function<void(const MessageView&)>&
                                  " uncompressed bytes, more than the reader's limit of " +
                                  std::to_string(options_.max_chunk_uncompressed_bytes));
     }
-    if (chunk.compression == Compression::none && chunk.uncompressed_size != chunk.records.size()) {
-      fail_at(record.offset, "uncompressed chunk holds " + std::to_string(chunk.records.size()) +
-                                 " bytes, its uncompressed_size says " + std::to_string(chunk.uncompressed_size));
+    std::string why;
+    if (!decompressed_size_plausible(chunk.compression, chunk.records, chunk.uncompressed_size, why)) {
+      fail_at(record.offset, "chunk: " + why);
     }
     records.resize(chunk.uncompressed_size);
-    std::string why;
     if (!decompress(chunk.compression, chunk.records, records, why)) fail_at(record.offset, "chunk: " + why);
     if (chunk.uncompressed_crc != 0) {
       const std::uint32_t computed = crc32(records);

@@ -127,6 +127,29 @@ TEST(McapReaderBadInput, AHugeUncompressedChunkSizeIsRefusedWithoutAllocating) {
   }
 }
 
+// Without a ChunkIndex to contradict it (the summary cut off), the frame's own content size does.
+TEST(McapReaderBadInput, AnInflatedChunkSizeIsCaughtByTheFrameBeforeAllocating) {
+  for (const Compression compression : {Compression::zstd, Compression::lz4}) {
+    if (!compression_available(compression)) continue;
+    std::vector<std::byte> file = sample_file(compression, 10);
+    const std::size_t data_end = test::data_end_offset(file);
+    // Keep Header, Chunk, MessageIndex and DataEnd; then an empty-summary Footer and the magic.
+    file.resize(data_end + 13);
+    const std::size_t chunk_at = 8 + 9 + 4 + 5;  // magic, Header with profile "" and library "t"
+    ASSERT_EQ(file[chunk_at + 0], std::byte{0x06});
+    test::write_le(file, chunk_at + 9 + 16, 500'000'000, 8);  // uncompressed_size: 500 MB
+    test::write_le(file, data_end + 9, crc32(std::span<const std::byte>(file).first(data_end)), 4);
+    const std::size_t footer = file.size();
+    file.resize(footer + kFooterAndMagicBytes);
+    test::write_le(file, footer, 0x02, 1);
+    test::write_le(file, footer + 1, 20, 8);
+    std::copy(kMagic.begin(), kMagic.end(), file.end() - 8);
+    const std::string error = read_error(file);
+    expect_error(error, "offset " + std::to_string(chunk_at));
+    expect_error(error, compression == Compression::zstd ? "the zstd frame holds" : "cannot hold the 500000000 bytes");
+  }
+}
+
 TEST(McapReaderBadInput, AChunkLargerThanTheReaderLimitIsRefused) {
   const std::vector<std::byte> file = sample_file(Compression::zstd, 10);
   if (!compression_available(Compression::zstd)) GTEST_SKIP() << "built without zstd";
