@@ -175,6 +175,44 @@ TEST(McapReaderBadInput, AChunkIndexPointingNowhereIsRefused) {
   expect_error(read_error(file), "there is no Chunk record here");
 }
 
+TEST(McapReaderBadInput, EverySingleByteFlipIsRefused) {
+  for (const Compression compression : {Compression::none, Compression::zstd, Compression::lz4}) {
+    if (!compression_available(compression)) continue;
+    const std::vector<std::byte> intact = sample_file(compression, 40);
+    for (std::size_t at = 0; at < intact.size(); ++at) {
+      std::vector<std::byte> file = intact;
+      file[at] ^= std::byte{0x01};
+      EXPECT_NE(read_error(file), "") << compression_name(compression) << ": a flip at " << at << " was accepted";
+    }
+  }
+}
+
+// With the CRCs re-sealed after the flip, the parser itself meets the damage: it may accept a
+// flip in a payload byte, but must refuse the rest with McapFormatError (read_error() lets any
+// other exception, and of course a crash, fail the test).
+TEST(McapReaderBadInput, FlipsBehindValidCrcsNeverCrashTheParser) {
+  for (const Compression compression : {Compression::none, Compression::zstd, Compression::lz4}) {
+    if (!compression_available(compression)) continue;
+    const std::vector<std::byte> intact = sample_file(compression, 40);
+    const std::size_t data_end = test::data_end_offset(intact);
+    const std::size_t summary_start = data_end + 13;
+    const std::size_t footer = intact.size() - kFooterAndMagicBytes;
+    std::size_t refused = 0;
+    for (std::size_t at = kMagic.size(); at < footer; ++at) {
+      if (at >= data_end && at < summary_start) continue;  // the DataEnd record holds the data CRC
+      for (const std::byte mask : {std::byte{0x01}, std::byte{0x80}}) {
+        std::vector<std::byte> file = intact;
+        file[at] ^= mask;
+        test::write_le(file, data_end + 9, crc32(std::span<const std::byte>(file).first(data_end)), 4);
+        test::write_le(file, footer + 25,
+                       crc32(std::span<const std::byte>(file).subspan(summary_start, footer + 25 - summary_start)), 4);
+        if (!read_error(file).empty()) ++refused;
+      }
+    }
+    EXPECT_GT(refused, 0u) << compression_name(compression);
+  }
+}
+
 TEST(McapReaderBadInput, AnUnreadableFileNamesItself) {
   try {
     (void)McapReader::open_file("/nonexistent-folder/x.mcap");
