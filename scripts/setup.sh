@@ -38,7 +38,11 @@ fi
 if [ ! -d tests/live/mcap/node_modules ]; then
   if command -v npm >/dev/null 2>&1; then
     echo "exo setup: installing the @mcap/core reference reader into tests/live/mcap"
-    npm ci --prefix tests/live/mcap --no-audit --no-fund
+    if ! npm ci --prefix tests/live/mcap --no-audit --no-fund; then
+      # A partial install would make the test fail instead of skipping.
+      rm -rf tests/live/mcap/node_modules
+      echo "exo setup: npm ci failed in tests/live/mcap: live.mcap_reference_reader will skip"
+    fi
   else
     echo "exo setup: npm not installed: skipping tests/live/mcap (live.mcap_reference_reader will skip)"
   fi
