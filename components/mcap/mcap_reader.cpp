@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <string_view>
 
@@ -338,7 +339,9 @@ McapReader::McapReader(std::vector<std::byte> file, ReaderOptions options)
   }
 
   // Every ChunkIndex must point at a Chunk the data section walk found, with its length and sizes.
-  for (const ChunkIndexRecord& index : chunk_indexes_) {
+  for (std::size_t i = 0; i < chunk_indexes_.size(); ++i) {
+    const ChunkIndexRecord& index = chunk_indexes_[i];
+    chunk_index_by_offset_[index.chunk_start_offset] = i;
     if (!std::binary_search(chunk_offsets_.begin(), chunk_offsets_.end(), index.chunk_start_offset)) {
       fail_at(index.chunk_start_offset, "a ChunkIndex points here, but there is no Chunk record here");
     }
@@ -426,6 +429,38 @@ void McapReader::read_summary_section(std::uint64_t begin, std::uint64_t end) {
   }
 }
 
+void McapReader::check_message_indexes(
+    const ChunkIndexRecord& index, std::size_t message_count,
+    const std::function<std::optional<std::pair<std::uint16_t, std::uint64_t>>(std::uint64_t)>& message_at) const {
+  const std::span<const std::byte> all(file_);
+  std::size_t indexed = 0;
+  for (const auto& [channel_id, offset] : index.message_index_offsets) {
+    Cursor at(all.subspan(offset, data_end_offset_ - offset), offset, "message index");
+    const Record record = next_record(at, "data section");
+    Cursor c(record.content, record.content_offset, "MessageIndex record");
+    if (c.u16("channel_id") != channel_id) {
+      fail_at(record.offset, "MessageIndex is not for channel " + std::to_string(channel_id) + " as its ChunkIndex says");
+    }
+    Cursor entries = c.prefixed("records");
+    while (!entries.at_end()) {
+      const std::uint64_t entry_at = entries.offset();
+      const std::uint64_t log_time_ns = entries.u64("log_time");
+      const std::uint64_t position = entries.u64("offset");
+      const auto message = message_at(position);
+      if (!message || message->first != channel_id || message->second != log_time_ns) {
+        fail_at(entry_at, "MessageIndex entry (log time " + std::to_string(log_time_ns) + ", offset " +
+                              std::to_string(position) + ") names no message of channel " + std::to_string(channel_id) +
+                              " in the chunk at offset " + std::to_string(index.chunk_start_offset));
+      }
+      ++indexed;
+    }
+  }
+  if (!index.message_index_offsets.empty() && indexed != message_count) {
+    fail_at(index.chunk_start_offset, "the chunk holds " + std::to_string(message_count) + " messages, its MessageIndex records list " +
+                                          std::to_string(indexed));
+  }
+}
+
 void McapReader::for_each_message(const std::function<void(const MessageView&)>& on_message) const {
   const std::span<const std::byte> all(file_);
   std::set<std::uint16_t> known_channels;
@@ -440,6 +475,7 @@ void McapReader::for_each_message(const std::function<void(const MessageView&)>&
   struct Entry {
     std::uint64_t log_time_ns;
     std::uint64_t position;  ///< in the chunk's records
+    std::uint16_t channel_id;
   };
   std::vector<Entry> entries;
   for (const std::uint64_t offset : data_records_) {
@@ -490,11 +526,21 @@ void McapReader::for_each_message(const std::function<void(const MessageView&)>&
           fail_at(record.offset, "message at chunk position " + std::to_string(position) + " has log time " +
                                      std::to_string(message.log_time_ns) + " outside the chunk's range");
         }
-        entries.push_back({message.log_time_ns, position});
+        entries.push_back({message.log_time_ns, position, message.channel_id});
       }
     }
     } catch (const McapFormatError& error) {
       fail_at(record.offset, std::string("inside the chunk (offsets relative to its records): ") + error.what());
+    }
+    // entries is in position order here: check the chunk's MessageIndex records against it.
+    if (const auto index = chunk_index_by_offset_.find(record.offset); index != chunk_index_by_offset_.end()) {
+      check_message_indexes(chunk_indexes_[index->second], entries.size(), [&](std::uint64_t position) {
+        const auto found = std::lower_bound(entries.begin(), entries.end(), position,
+                                            [](const Entry& e, std::uint64_t p) { return e.position < p; });
+        return found != entries.end() && found->position == position
+                   ? std::optional<std::pair<std::uint16_t, std::uint64_t>>({found->channel_id, found->log_time_ns})
+                   : std::nullopt;
+      });
     }
     std::stable_sort(entries.begin(), entries.end(),
                      [](const Entry& a, const Entry& b) { return a.log_time_ns < b.log_time_ns; });

@@ -3,7 +3,8 @@
 /// ends, the Header, every record's length against what is left of its section, the Footer, the
 /// DataEnd record and the data section CRC, the summary CRC, and that every ChunkIndex points at
 /// a Chunk of that length. for_each_message() then decompresses each chunk in file order, checks
-/// its uncompressed CRC and hands its messages over in log-time order (within the chunk).
+/// its uncompressed CRC and its MessageIndex records, and hands its messages over in log-time
+/// order (within the chunk).
 ///
 /// Bad input throws McapFormatError naming what is wrong and the file offset where it is. No
 /// length field is trusted before it is checked against the bytes actually present; a chunk's
@@ -13,9 +14,11 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mcap/mcap_format.h"
@@ -122,6 +125,11 @@ class McapReader {
  private:
   void read_data_section();
   void read_summary_section(std::uint64_t begin, std::uint64_t end);
+  /// Every MessageIndex entry of the chunk must name one of its messages (channel and log time
+  /// as `message_at` reports them for a position) and together they must list all of them.
+  void check_message_indexes(
+      const ChunkIndexRecord& index, std::size_t message_count,
+      const std::function<std::optional<std::pair<std::uint16_t, std::uint64_t>>(std::uint64_t)>& message_at) const;
 
   std::vector<std::byte> file_;
   ReaderOptions options_;
@@ -135,6 +143,7 @@ class McapReader {
   bool has_statistics_ = false;
   StatisticsRecord statistics_;
   std::vector<ChunkIndexRecord> chunk_indexes_;
+  std::map<std::uint64_t, std::size_t> chunk_index_by_offset_;  ///< chunk offset -> chunk_indexes_
   std::vector<SummaryOffsetRecord> summary_offsets_;
   std::vector<std::uint64_t> chunk_offsets_;
   /// Offsets of the data section's Chunk, Message and Channel records, in file order.

@@ -175,6 +175,20 @@ TEST(McapReaderBadInput, AChunkIndexPointingNowhereIsRefused) {
   expect_error(read_error(file), "there is no Chunk record here");
 }
 
+TEST(McapReaderBadInput, AMessageIndexEntryNamingNoMessageIsRefused) {
+  std::vector<std::byte> file = sample_file(Compression::none);
+  const McapReader intact(file);
+  const ChunkIndexRecord& chunk = intact.chunk_indexes().at(2);
+  const std::size_t message_index = static_cast<std::size_t>(chunk.message_index_offsets.begin()->second);
+  // The first entry's offset: after the prefix, channel_id, array length and the entry's log time.
+  const std::size_t entry_offset = message_index + 9 + 2 + 4 + 8;
+  test::write_le(file, entry_offset, test::read_u64(file, entry_offset) + 1, 8);
+  test::fix_data_section_crc(file);
+  const std::string error = read_error(file);
+  expect_error(error, "names no message of channel");
+  expect_error(error, "in the chunk at offset " + std::to_string(chunk.chunk_start_offset));
+}
+
 TEST(McapReaderBadInput, EverySingleByteFlipIsRefused) {
   for (const Compression compression : {Compression::none, Compression::zstd, Compression::lz4}) {
     if (!compression_available(compression)) continue;
