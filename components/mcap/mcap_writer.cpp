@@ -69,7 +69,7 @@ McapWriter::McapWriter(ByteSink& sink, WriterOptions options)
   put_string(header, options_.profile);
   put_string(header, options_.library);
   end_record(header, length_at);
-  emit(header);
+  emit(header);  // a failure sticks in error_: ok() and every later call report it
 }
 
 bool McapWriter::fail(std::string why) {

@@ -71,7 +71,7 @@ void BM_McapWrite(benchmark::State& state) {
     }
     ++k;
   }
-  writer.finish();
+  if (!writer.finish()) state.SkipWithError(writer.error().c_str());
   state.SetItemsProcessed(static_cast<std::int64_t>(k));
   state.SetBytesProcessed(static_cast<std::int64_t>(k * kRecordBytes));
   state.counters["out_bytes_per_record"] = k > 0 ? static_cast<double>(sink.bytes()) / static_cast<double>(k) : 0.0;
@@ -97,12 +97,12 @@ void BM_CsvLineWrite(benchmark::State& state) {
     for (const double value : record) fmt::format_to(std::back_inserter(buffer), ",{}", value);
     buffer.push_back('\n');
     if (buffer.size() >= (std::size_t{1} << 20)) {
-      sink.write(reinterpret_cast<const std::byte*>(buffer.data()), buffer.size());
+      if (!sink.write(reinterpret_cast<const std::byte*>(buffer.data()), buffer.size())) state.SkipWithError("sink");
       buffer.clear();
     }
     ++k;
   }
-  sink.write(reinterpret_cast<const std::byte*>(buffer.data()), buffer.size());
+  if (!sink.write(reinterpret_cast<const std::byte*>(buffer.data()), buffer.size())) state.SkipWithError("sink");
   state.SetItemsProcessed(static_cast<std::int64_t>(k));
   state.SetBytesProcessed(static_cast<std::int64_t>(k * kRecordBytes));
   state.counters["out_bytes_per_record"] = k > 0 ? static_cast<double>(sink.bytes()) / static_cast<double>(k) : 0.0;
