@@ -8,6 +8,15 @@ target_compile_definitions(exo-core-benchmark PRIVATE EXO_SOURCE_DIR="${PROJECT_
 add_test(NAME benchmark.core.smoke COMMAND exo-core-benchmark --benchmark_min_time=0.01 --benchmark_filter=Step)
 set_tests_properties(benchmark.core.smoke PROPERTIES LABELS bench)
 
+# The live server's publish() as exo-monitor's intake sees it (paced, clients subscribed) and its
+# intake ring alone. Run: build/release/bin/exo-live-server-benchmark
+find_package(Boost 1.74 REQUIRED)
+add_executable(exo-live-server-benchmark live_server_benchmark.cpp)
+target_link_libraries(exo-live-server-benchmark PRIVATE exo::live_server Boost::headers benchmark::benchmark exo::warnings)
+add_test(NAME benchmark.live_server.smoke COMMAND exo-live-server-benchmark --benchmark_min_time=0.01
+         --benchmark_filter=SampleIntakePushPop/64)
+set_tests_properties(benchmark.live_server.smoke PROPERTIES LABELS bench)
+
 if(EXO_BUILD_DDS)
   include(dds_floor.cmake)
 endif()
