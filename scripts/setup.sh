@@ -9,6 +9,7 @@ packages=(
   g++ cmake ninja-build pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev libfftw3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libboost-dev   # components/live_server: Boost.Beast/Asio, header-only
   libfastrtps-dev libfastcdr-dev fastddsgen
   python3 python3-numpy python3-matplotlib python3-yaml procps iproute2
   dpkg-dev file   # cpack -G DEB: dpkg-shlibdeps reads the programs' library dependencies
@@ -31,6 +32,18 @@ if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
   "${sudo_cmd[@]}" apt-get -o DPkg::Lock::Timeout=600 update -qq
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The reference Foxglove client for live.foxglove_reference_client, pinned by its package-lock.json.
+if [ ! -d tests/live/foxglove/node_modules ]; then
+  if command -v npm > /dev/null; then
+    echo "exo setup: npm ci --prefix tests/live/foxglove"
+    # A failure leaves no node_modules, so the test reports itself skipped rather than failing.
+    npm ci --prefix tests/live/foxglove --no-audit --no-fund ||
+      { echo "exo setup: npm ci failed: live.foxglove_reference_client will be skipped"; rm -rf tests/live/foxglove/node_modules; }
+  else
+    echo "exo setup: npm is not installed: live.foxglove_reference_client will be skipped"
+  fi
 fi
 
 if [ "${1:-}" = "--no-build" ]; then exit 0; fi

@@ -18,6 +18,7 @@ if(EXO_BUILD_TESTS)
 
   add_subdirectory(unit)
   add_subdirectory(support)  # test tools: exo-packet-delayer
+  add_subdirectory(live)     # the live server against the reference Foxglove client (label live)
 endif()
 
 if(EXO_BUILD_BENCHMARKS)
