@@ -45,6 +45,7 @@ beast::string_view to_beast(std::string_view s) noexcept { return {s.data(), s.s
 // The io thread's period: drain the intake, send what is due, check for stalled clients.
 constexpr std::chrono::milliseconds kTickPeriod{1};
 constexpr std::chrono::seconds kHttpReadTimeout{30};
+constexpr std::chrono::seconds kBackpressureStatusPeriod{5};
 constexpr std::size_t kMaxClientMessageBytes = 1u << 20;
 constexpr std::uint32_t kHttpBodyLimitBytes = 64u * 1024u;
 
@@ -165,7 +166,20 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
       subscription.next_send = on_grid > now ? on_grid : now + server_.send_interval;
       if (!send_sample(subscription.id, channel)) {
         server_.dropped_backpressure.fetch_add(1, std::memory_order_relaxed);
+        ++backpressure_drops_;
       }
+    }
+    // A slow (not stalled) client hears that it is losing samples, at most every few seconds;
+    // the status reuses one id so a client shows only the latest.
+    if (backpressure_drops_ > 0 && now - last_backpressure_status_ >= kBackpressureStatusPeriod) {
+      last_backpressure_status_ = now;
+      send_text(json{{"op", "status"},
+                     {"level", 1},
+                     {"id", "exo.live.backpressure"},
+                     {"message", std::to_string(backpressure_drops_) +
+                                     " samples dropped: this connection does not keep up with the stream"}}
+                    .dump());
+      backpressure_drops_ = 0;
     }
   }
 
@@ -374,6 +388,8 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
   std::size_t queued_bytes_ = 0;
   std::size_t advertised_count_ = 0;
   Clock::time_point last_progress_{};
+  Clock::time_point last_backpressure_status_{};
+  std::uint64_t backpressure_drops_ = 0;  // since the last backpressure status
   bool writing_ = false;
   bool accepted_ = false;
   bool closed_ = false;

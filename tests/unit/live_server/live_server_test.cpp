@@ -14,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <unistd.h>
@@ -27,6 +28,8 @@
 #include <boost/beast/websocket.hpp>
 #pragma GCC diagnostic pop
 #include <nlohmann/json.hpp>
+
+#include "allocation_guard.h"
 
 namespace exo::live {
 namespace {
@@ -345,6 +348,36 @@ TEST(LiveServer, RefusesUnknownChannelsAndOversizedPayloadsAtPublish) {
   EXPECT_EQ(server.counters().publish_rejected, 2u);
 }
 
+// The producer's side allocates nothing once running, with clients subscribed and data flowing.
+TEST(LiveServer, PublishAllocatesNothingWhileClientsReceive) {
+  LiveServer server(loopback_options());
+  const ChannelId channel = server.add_channel("/a", "cdr", "A", "ros2msg", "uint8[] data\n");
+  server.start();
+  TestClient client;
+  connect_and_subscribe(client, server.port(), {{1, channel}});
+  std::atomic<std::uint64_t> frames{0};
+  std::thread reader([&] {
+    while (client.read(1s)) frames.fetch_add(1);
+  });
+  const std::vector<std::byte> payload = payload_for(1, 512);
+  std::size_t allocations = 0;
+  int accepted = 0;
+  {
+    exo::testing::AllocationGuard guard;
+    const Clock::time_point start = Clock::now();
+    for (int k = 0; k < 500; ++k) {
+      std::this_thread::sleep_until(start + std::chrono::milliseconds(k));
+      if (server.publish(channel, static_cast<std::uint64_t>(k), payload)) ++accepted;
+    }
+    allocations = guard.allocations();
+  }
+  server.stop();
+  reader.join();
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(accepted, 500);
+  EXPECT_GT(frames.load(), 10u);  // the samples did flow
+}
+
 TEST(LiveServer, UnsubscribeStopsTheStream) {
   LiveServer server(loopback_options());
   const ChannelId channel = server.add_channel("/a", "json", "A", "jsonschema", "{}");
@@ -432,11 +465,17 @@ TEST(LiveServer, StalledClientDoesNotSlowPublishAndIsDisconnected) {
   TestClient healthy;
   connect_and_subscribe(healthy, server.port(), {{1, a}});
   std::atomic<std::uint64_t> healthy_frames{0};
+  std::set<std::string> healthy_status_ids;  // written by the reader, read after it joined
   std::thread reader([&] {
     while (true) {
       const std::optional<Frame> frame = healthy.read(1s);
       if (!frame) break;
-      if (frame->binary) healthy_frames.fetch_add(1);
+      if (frame->binary) {
+        healthy_frames.fetch_add(1);
+      } else {
+        const json message = json::parse(frame->bytes);
+        if (message.value("op", "") == "status") healthy_status_ids.insert(message.value("id", ""));
+      }
     }
   });
 
@@ -488,6 +527,45 @@ TEST(LiveServer, StalledClientDoesNotSlowPublishAndIsDisconnected) {
   EXPECT_EQ(counters.stall_disconnects, 1u);
   EXPECT_EQ(counters.clients_connected, 1u);
   EXPECT_GT(healthy_frames.load(), 300u);  // ~600 at 60 Hz over 10 s
+  EXPECT_EQ(healthy_status_ids.count("exo.live.backpressure"), 0u) << "the reading client lost samples";
+}
+
+// A client that pauses reading loses samples but stays connected, and is told so by a status.
+TEST(LiveServer, SlowClientIsToldItLostSamplesAndStaysConnected) {
+  LiveServerOptions options = loopback_options();
+  options.max_queue_bytes = 16 * 1024;
+  options.max_payload_bytes = 2048;
+  options.stall_timeout = 10s;
+  options.socket_send_buffer_bytes = 4096;
+  LiveServer server(options);
+  const ChannelId channel = server.add_channel("/a", "cdr", "A", "ros2msg", "uint8[] data\n");
+  server.start();
+  TestClient slow(/*receive_buffer_bytes=*/4096);
+  connect_and_subscribe(slow, server.port(), {{1, channel}});
+  const std::vector<std::byte> payload = payload_for(3, 2048);
+  const Clock::time_point start = Clock::now();
+  for (int k = 0; k < 1500; ++k) {  // 1.5 s at 1 kHz, not read meanwhile
+    std::this_thread::sleep_until(start + std::chrono::milliseconds(k));
+    server.publish(channel, static_cast<std::uint64_t>(k), payload);
+  }
+  std::optional<json> status;
+  std::uint64_t frames = 0;
+  while (const std::optional<Frame> frame = slow.read(1s)) {
+    if (frame->binary) {
+      ++frames;
+      continue;
+    }
+    const json message = json::parse(frame->bytes);
+    if (message.value("op", "") == "status" && message.value("id", "") == "exo.live.backpressure") status = message;
+  }
+  ASSERT_TRUE(status) << "no backpressure status";
+  EXPECT_EQ((*status)["level"], 1);
+  EXPECT_NE((*status)["message"].get<std::string>().find("dropped"), std::string::npos);
+  EXPECT_GT(frames, 0u);
+  const LiveServerCounters counters = server.counters();
+  EXPECT_GT(counters.dropped_backpressure, 0u);
+  EXPECT_EQ(counters.stall_disconnects, 0u);
+  EXPECT_EQ(counters.clients_connected, 1u);
 }
 
 TEST(LiveServer, StopClosesConnectedClientsAndDestroyingARunningServerIsSafe) {
