@@ -56,6 +56,7 @@ struct Channel {
   std::string schema_name;
   std::string schema_encoding;
   std::string schema_text;
+  std::atomic<bool> removed{false};  // set by remove_channel; never cleared (ids are not reused)
   // io thread only: the newest sample and how many have arrived.
   std::vector<std::byte> latest;
   std::size_t latest_size = 0;
@@ -96,6 +97,7 @@ struct ServerState {
   std::vector<Channel> channels;  // sized max_channels up front: never reallocates
   std::mutex add_channel_mutex;
   std::atomic<std::size_t> channel_count{0};
+  std::atomic<std::uint64_t> removal_count{0};  // bumped by each remove_channel
 
   std::optional<tcp::acceptor> acceptor;
   asio::steady_timer tick_timer{io};
@@ -128,7 +130,10 @@ struct ServerState {
 class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
  public:
   WebSocketSession(detail::ServerState& server, beast::tcp_stream stream, std::string subprotocol)
-      : server_(server), ws_(std::move(stream)), subprotocol_(std::move(subprotocol)) {}
+      : server_(server),
+        ws_(std::move(stream)),
+        subprotocol_(std::move(subprotocol)),
+        withdrawn_(server.channels.size(), false) {}
 
   void start(http::request<http::string_body> request) {
     beast::get_lowest_layer(ws_).expires_never();
@@ -143,17 +148,22 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
     });
   }
 
-  // Called every tick: advertise channels added since, send each subscription's due sample.
+  // Called every tick: advertise channels added since, unadvertise those removed since, send
+  // each subscription's due sample.
   void pump(Clock::time_point now) {
-    if (closed_) return;
-    const std::size_t count = server_.channel_count.load(std::memory_order_acquire);
-    if (accepted_ && advertised_count_ < count) {
-      json channels = json::array();
-      for (std::size_t id = advertised_count_; id < count; ++id) {
-        channels.push_back(channel_json(static_cast<ChannelId>(id), server_.channels[id]));
+    if (closed_ || !accepted_) return;
+    if (advertised_count_ < server_.channel_count.load(std::memory_order_acquire)) advertise_new(false);
+    const std::uint64_t removals = server_.removal_count.load(std::memory_order_acquire);
+    if (removals != seen_removals_) {
+      seen_removals_ = removals;
+      json ids = json::array();
+      for (std::size_t id = 0; id < advertised_count_; ++id) {
+        if (withdrawn_[id] || !server_.channels[id].removed.load(std::memory_order_acquire)) continue;
+        withdrawn_[id] = true;
+        ids.push_back(id);
+        std::erase_if(subscriptions_, [id](const Subscription& s) { return s.channel == id; });
       }
-      advertised_count_ = count;
-      send_text(json{{"op", "advertise"}, {"channels", std::move(channels)}}.dump());
+      if (!ids.empty()) send_text(json{{"op", "unadvertise"}, {"channelIds", std::move(ids)}}.dump());
     }
     for (Subscription& subscription : subscriptions_) {
       const Channel& channel = server_.channels[subscription.channel];
@@ -224,14 +234,25 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
                    {"sessionId", server_.session_id}}
                   .dump());
     // The first advertise goes out even with no channel yet: the protocol promises one.
+    seen_removals_ = server_.removal_count.load(std::memory_order_acquire);
+    advertise_new(true);
+    do_read();
+  }
+
+  // Advertises the channels added since the last call; a channel already removed is skipped and
+  // marked withdrawn.
+  void advertise_new(bool even_if_empty) {
     const std::size_t count = server_.channel_count.load(std::memory_order_acquire);
     json channels = json::array();
-    for (std::size_t id = 0; id < count; ++id) {
+    for (std::size_t id = advertised_count_; id < count; ++id) {
+      if (server_.channels[id].removed.load(std::memory_order_acquire)) {
+        withdrawn_[id] = true;
+        continue;
+      }
       channels.push_back(channel_json(static_cast<ChannelId>(id), server_.channels[id]));
     }
     advertised_count_ = count;
-    send_text(json{{"op", "advertise"}, {"channels", std::move(channels)}}.dump());
-    do_read();
+    if (even_if_empty || !channels.empty()) send_text(json{{"op", "advertise"}, {"channels", std::move(channels)}}.dump());
   }
 
   void do_read() {
@@ -288,7 +309,7 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
         send_status(2, "subscribe: subscription id " + std::to_string(id) + " does not fit 32 bits");
         continue;
       }
-      if (channel >= advertised_count_) {
+      if (channel >= advertised_count_ || withdrawn_[channel]) {
         send_status(2, "subscribe: channel " + std::to_string(channel) + " was not advertised");
         continue;
       }
@@ -387,6 +408,8 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
   std::vector<std::string> spare_frames_;
   std::size_t queued_bytes_ = 0;
   std::size_t advertised_count_ = 0;
+  std::vector<bool> withdrawn_;  // per channel id: removed and unadvertised to this client
+  std::uint64_t seen_removals_ = 0;
   Clock::time_point last_progress_{};
   Clock::time_point last_backpressure_status_{};
   std::uint64_t backpressure_drops_ = 0;  // since the last backpressure status
@@ -654,9 +677,20 @@ ChannelId LiveServer::add_channel(std::string topic, std::string encoding, std::
   return static_cast<ChannelId>(id);
 }
 
+void LiveServer::remove_channel(ChannelId id) {
+  detail::ServerState& s = *impl_;
+  const std::lock_guard lock(s.add_channel_mutex);
+  if (id >= s.channel_count.load(std::memory_order_relaxed)) {
+    throw std::out_of_range("LiveServer::remove_channel: no channel " + std::to_string(id));
+  }
+  if (s.channels[id].removed.exchange(true, std::memory_order_acq_rel)) return;
+  s.removal_count.fetch_add(1, std::memory_order_release);
+}
+
 bool LiveServer::publish(ChannelId channel, std::uint64_t timestamp_ns, std::span<const std::byte> payload) noexcept {
   detail::ServerState& s = *impl_;
-  if (channel >= s.channel_count.load(std::memory_order_acquire) || payload.size() > s.options.max_payload_bytes) {
+  if (channel >= s.channel_count.load(std::memory_order_acquire) ||
+      s.channels[channel].removed.load(std::memory_order_acquire) || payload.size() > s.options.max_payload_bytes) {
     s.publish_rejected.fetch_add(1, std::memory_order_relaxed);
     return false;
   }

@@ -48,7 +48,7 @@ struct LiveServerCounters {
   std::uint64_t dropped_decimated = 0;      ///< samples a subscriber skipped by max_rate_hz
   std::uint64_t dropped_backpressure = 0;   ///< samples dropped: the client's queue was full
   std::uint64_t dropped_intake_full = 0;    ///< publish() refused: the ring was full
-  std::uint64_t publish_rejected = 0;       ///< publish() refused: unknown channel or too long
+  std::uint64_t publish_rejected = 0;       ///< publish() refused: unknown or removed channel, or too long
   std::uint64_t stall_disconnects = 0;      ///< clients closed for making no progress
   std::uint64_t http_requests = 0;          ///< plain HTTP requests answered
 };
@@ -78,8 +78,13 @@ class LiveServer {
   ChannelId add_channel(std::string topic, std::string encoding, std::string schema_name,
                         std::string schema_encoding, std::string schema_text);
 
+  /// Withdraws a channel: publish() refuses it from then on, connected clients get an unadvertise
+  /// within one tick and lose their subscriptions to it. Its id is not reused. Throws
+  /// std::out_of_range for an id add_channel never returned; removing twice does nothing.
+  void remove_channel(ChannelId channel);
+
   /// Hands one sample to the io thread. Never blocks on a client, never allocates: it copies into
-  /// the ring or, when the ring is full, the channel is unknown or the payload is longer than
+  /// the ring or, when the ring is full, the channel is unknown or removed or the payload is longer than
   /// max_payload_bytes, returns false and counts it. Callable before start() (samples wait in
   /// the ring) and from several threads (they serialize for one copy).
   bool publish(ChannelId channel, std::uint64_t timestamp_ns, std::span<const std::byte> payload) noexcept;

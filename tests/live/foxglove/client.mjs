@@ -6,7 +6,9 @@
 // receives for a while, decodes every payload (JSON.parse for the json channel; the schema text
 // parsed by @foxglove/rosmsg and read by @foxglove/rosmsg2-serialization, as Foxglove Studio does,
 // for the cdr channel) and checks it is sample k of the fixture's pattern with timestamp k ms,
-// and that each channel arrived decimated to about 60 Hz. Exit 0 when every check holds.
+// and that each channel arrived decimated to about 60 Hz. The first session also sees
+// /exo/withdrawn advertised and then unadvertised (the fixture removes it 300 ms after the first
+// client connected); the second is not offered it. Exit 0 when every check holds.
 import { spawn } from "node:child_process";
 import { createInterface } from "node:readline";
 
@@ -25,6 +27,7 @@ const RECEIVE_SECONDS = 2.0;
 const MAX_RATE_HZ = 60; // the fixture's LiveServerOptions default
 const JSON_TOPIC = "/exo/joint_state_json";
 const CDR_TOPIC = "/exo/joint_state_cdr";
+const WITHDRAWN_TOPIC = "/exo/withdrawn";
 
 let failures = 0;
 function check(condition, what) {
@@ -52,13 +55,15 @@ function expectedSample(seq) {
   return { seq, hip_rad: seq * 0.001, knee_rad: seq * -0.002 };
 }
 
-function session(port, subprotocol) {
+function session(port, subprotocol, expectWithdrawal) {
   return new Promise((resolve, reject) => {
     const ws = new WebSocket(`ws://127.0.0.1:${port}`, [subprotocol]);
     const client = new FoxgloveClient({ ws });
     const received = new Map(); // subscription id -> [{seq, timestamp}]
     const bySubscription = new Map(); // subscription id -> {topic, decode}
     let serverInfo;
+    let withdrawnId;
+    let withdrawnUnadvertised = false;
     let firstMessageAt;
     let timer;
     const fail = (error) => {
@@ -77,8 +82,15 @@ function session(port, subprotocol) {
       check(info.name === "exo-live-server-fixture", `${subprotocol}: serverInfo name "${info.name}"`);
       check(Array.isArray(info.capabilities), `${subprotocol}: serverInfo capabilities`);
     });
+    client.on("unadvertise", (ids) => {
+      check(withdrawnId !== undefined && ids.length === 1 && ids[0] === withdrawnId, `${subprotocol}: unadvertise ${ids}`);
+      withdrawnUnadvertised = true;
+    });
     client.on("advertise", (channels) => {
       check(serverInfo !== undefined, `${subprotocol}: serverInfo before advertise`);
+      const withdrawn = channels.find((c) => c.topic === WITHDRAWN_TOPIC);
+      check((withdrawn !== undefined) === expectWithdrawal, `${subprotocol}: ${WITHDRAWN_TOPIC} advertised: ${withdrawn !== undefined}`);
+      withdrawnId = withdrawn?.id;
       const json = channels.find((c) => c.topic === JSON_TOPIC);
       const cdr = channels.find((c) => c.topic === CDR_TOPIC);
       check(json && json.encoding === "json" && json.schemaEncoding === "jsonschema", `${subprotocol}: json channel`);
@@ -114,6 +126,7 @@ function session(port, subprotocol) {
         timer = setTimeout(() => {
           clearTimeout(overall);
           ws.close();
+          check(withdrawnUnadvertised === expectWithdrawal, `${subprotocol}: ${WITHDRAWN_TOPIC} unadvertised: ${withdrawnUnadvertised}`);
           resolve({ received, bySubscription, seconds: (performance.now() - firstMessageAt) / 1000 });
         }, RECEIVE_SECONDS * 1000);
       }
@@ -130,8 +143,8 @@ async function main() {
   const fixture = startFixture(binary);
   try {
     const port = await fixture.port;
-    for (const subprotocol of SUBPROTOCOLS) {
-      const { received, bySubscription, seconds } = await session(port, subprotocol);
+    for (const [index, subprotocol] of SUBPROTOCOLS.entries()) {
+      const { received, bySubscription, seconds } = await session(port, subprotocol, index === 0);
       for (const [id, samples] of received) {
         const topic = bySubscription.get(id).topic;
         const seqs = samples.map((s) => s.seq);

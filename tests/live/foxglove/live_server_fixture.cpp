@@ -5,6 +5,7 @@
 // Sample k (timestamp k ms, in ns): seq = k, hip_rad = k * 0.001, knee_rad = k * -0.002, as
 //   /exo/joint_state_json  json, jsonschema: {"seq":k,"hip_rad":...,"knee_rad":...}
 //   /exo/joint_state_cdr   cdr (little-endian CDR, ROS 2 style), ros2msg: uint32 seq, float64 hip_rad, float64 knee_rad
+// and /exo/withdrawn, which carries nothing and is removed 300 ms after the first client connected.
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -12,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -48,6 +50,7 @@ int main(int argc, char** argv) {
         server.add_channel("/exo/joint_state_json", "json", "exo.JointState", "jsonschema", std::string(kJsonSchema));
     const exo::live::ChannelId cdr_channel =
         server.add_channel("/exo/joint_state_cdr", "cdr", "exo_msgs/msg/JointState", "ros2msg", std::string(kRos2Msg));
+    const exo::live::ChannelId withdrawn = server.add_channel("/exo/withdrawn", "json", "exo.Nothing", "jsonschema", "{}");
     server.start();
     std::printf("port %u\n", static_cast<unsigned>(server.port()));
     std::fflush(stdout);
@@ -66,8 +69,18 @@ int main(int argc, char** argv) {
     std::uint64_t refused = 0;
     std::array<char, 160> json{};
     std::array<std::byte, 28> cdr{};
+    std::optional<std::chrono::steady_clock::time_point> first_client_seen;
+    bool withdrawn_removed = false;
     for (std::uint64_t k = 0; k < samples && stdin_open.load(); ++k) {
       std::this_thread::sleep_until(start + std::chrono::milliseconds(k));
+      if (!withdrawn_removed) {
+        const auto now = std::chrono::steady_clock::now();
+        if (!first_client_seen && server.counters().clients_accepted > 0) first_client_seen = now;
+        if (first_client_seen && now - *first_client_seen >= std::chrono::milliseconds(300)) {
+          server.remove_channel(withdrawn);
+          withdrawn_removed = true;
+        }
+      }
       const double hip_rad = static_cast<double>(k) * 0.001;
       const double knee_rad = static_cast<double>(k) * -0.002;
       const std::uint64_t timestamp_ns = k * 1'000'000ull;

@@ -321,6 +321,31 @@ TEST(LiveServer, SubscriberReceivesMessageDataWithItsIdTheTimestampAndThePayload
   EXPECT_EQ(server.counters().dropped_decimated, 0u);
 }
 
+TEST(LiveServer, RemovedChannelIsUnadvertisedRefusedAndNotOfferedToNewClients) {
+  LiveServer server(loopback_options());
+  const ChannelId kept = server.add_channel("/kept", "json", "K", "jsonschema", "{}");
+  const ChannelId removed = server.add_channel("/removed", "json", "R", "jsonschema", "{}");
+  server.start();
+  TestClient client;
+  connect_and_subscribe(client, server.port(), {{1, removed}});
+  server.remove_channel(removed);
+  server.remove_channel(removed);  // twice: nothing more
+  const json unadvertise = client.read_op("unadvertise");
+  EXPECT_EQ(unadvertise["channelIds"], json::array({removed}));
+  EXPECT_FALSE(server.publish(removed, 1, payload_for(1, 4)));
+  EXPECT_EQ(server.counters().publish_rejected, 1u);
+  EXPECT_THROW(server.remove_channel(removed + 5), std::out_of_range);
+
+  TestClient late;
+  late.connect(server.port(), "foxglove.sdk.v1");
+  late.read_op("serverInfo");
+  const json advertise = late.read_op("advertise");
+  ASSERT_EQ(advertise["channels"].size(), 1u);
+  EXPECT_EQ(advertise["channels"][0]["id"], kept);
+  late.subscribe(1, removed);
+  EXPECT_EQ(late.read_op("status")["level"], 2);
+}
+
 TEST(LiveServer, RepliesWithAnErrorStatusToABadSubscribe) {
   LiveServer server(loopback_options());
   server.add_channel("/a", "json", "A", "jsonschema", "{}");
