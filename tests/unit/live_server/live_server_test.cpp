@@ -620,20 +620,24 @@ struct HttpReply {
   unsigned status = 0;
   std::string content_type;
   std::string body;
+  std::string content_length;
 };
 
 // Sends the target verbatim, as a browser or curl --path-as-is would.
-HttpReply http_get(std::uint16_t port, const std::string& target) {
+HttpReply http_get(std::uint16_t port, const std::string& target, http::verb verb = http::verb::get) {
   asio::io_context io;
   tcp::socket socket(io);
   socket.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
-  http::request<http::empty_body> request{http::verb::get, target, 11};
+  http::request<http::empty_body> request{verb, target, 11};
   request.set(http::field::host, "127.0.0.1");
   http::write(socket, request);
   beast::flat_buffer buffer;
-  http::response<http::string_body> response;
-  http::read(socket, buffer, response);
-  return {response.result_int(), std::string(response[http::field::content_type]), response.body()};
+  http::response_parser<http::string_body> parser;
+  parser.skip(verb == http::verb::head);  // a HEAD reply announces a body it does not carry
+  http::read(socket, buffer, parser);
+  const http::response<http::string_body>& response = parser.get();
+  return {response.result_int(), std::string(response[http::field::content_type]), response.body(),
+          std::string(response[http::field::content_length])};
 }
 
 class LiveServerHttp : public ::testing::Test {
@@ -699,6 +703,16 @@ TEST_F(LiveServerHttp, RefusesPathTraversalAndAbsolutePaths) {
     EXPECT_EQ(reply.body.find("secret"), std::string::npos) << target;
   }
   EXPECT_EQ(http_get(port, absolute.substr(1)).status, 400u);  // not an origin-form target
+}
+
+TEST_F(LiveServerHttp, AnswersHeadWithTheLengthAndRefusesOtherMethods) {
+  const HttpReply head = http_get(server_->port(), "/style.css", http::verb::head);
+  EXPECT_EQ(head.status, 200u);
+  EXPECT_EQ(head.content_type, "text/css; charset=utf-8");
+  EXPECT_EQ(head.content_length, std::to_string(files_.at("style.css").size()));
+  EXPECT_TRUE(head.body.empty());
+  EXPECT_EQ(http_get(server_->port(), "/style.css", http::verb::post).status, 405u);
+  EXPECT_EQ(http_get(server_->port(), "/style.css", http::verb::delete_).status, 405u);
 }
 
 TEST_F(LiveServerHttp, WebSocketAndHttpShareThePort) {
