@@ -601,6 +601,7 @@ TEST(LiveServer, StopClosesConnectedClientsAndDestroyingARunningServerIsSafe) {
   connect_and_subscribe(first, server->port(), {{1, channel}});
   TestClient second;
   second.connect(server->port(), "foxglove.sdk.v1");
+  second.read_op("serverInfo");  // sent once the server counted the client, not at the 101
   EXPECT_EQ(server->counters().clients_connected, 2u);
   server->stop();
   EXPECT_EQ(server->counters().clients_connected, 0u);
