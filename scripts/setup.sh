@@ -9,6 +9,7 @@ packages=(
   g++ cmake ninja-build pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev libfftw3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libboost-dev   # components/live_server: Boost.Beast/Asio, header-only
   libfastrtps-dev libfastcdr-dev fastddsgen
   python3 python3-numpy python3-matplotlib python3-yaml procps iproute2
   dpkg-dev file   # cpack -G DEB: dpkg-shlibdeps reads the programs' library dependencies
@@ -34,19 +35,21 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# The reference MCAP reader the live.mcap_reference_reader test runs (pinned in its package-lock.json).
-if [ ! -d tests/live/mcap/node_modules ]; then
-  if command -v npm >/dev/null 2>&1; then
-    echo "exo setup: installing the @mcap/core reference reader into tests/live/mcap"
-    if ! npm ci --prefix tests/live/mcap --no-audit --no-fund; then
-      # A partial install would make the test fail instead of skipping.
-      rm -rf tests/live/mcap/node_modules
-      echo "exo setup: npm ci failed in tests/live/mcap: live.mcap_reference_reader will skip"
-    fi
-  else
-    echo "exo setup: npm not installed: skipping tests/live/mcap (live.mcap_reference_reader will skip)"
+# The npm packages: the reference clients the live tests run (tests/live/*), each pinned by its
+# package-lock.json. A failed install leaves no node_modules, so its test reports itself skipped
+# rather than failing half-installed.
+for folder in tests/live/*/; do
+  folder=${folder%/}
+  [ -f "$folder/package-lock.json" ] || continue
+  [ -d "$folder/node_modules" ] && continue
+  if ! command -v npm > /dev/null; then
+    echo "exo setup: npm is not installed: the tests of $folder will be skipped"
+    continue
   fi
-fi
+  echo "exo setup: npm ci --prefix $folder"
+  npm ci --prefix "$folder" --no-audit --no-fund ||
+    { echo "exo setup: npm ci failed in $folder: its tests will be skipped"; rm -rf "$folder/node_modules"; }
+done
 
 if [ "${1:-}" = "--no-build" ]; then exit 0; fi
 
