@@ -60,3 +60,19 @@ endfunction()
 
 exo_idl_library(exo_idl IDL exo.idl HEADER_DIR exo_msgs)
 # idl/qos_profiles.xml is read at run time (components/dds_transport defines EXO_QOS_DEFAULT_FILE).
+
+# The IDL's text as a C++ string (exo_msgs/exo_idl_text.h, exo::idl_text): a recording names its
+# types by their IDL (MCAP schema encoding "omgidl"), so a reader decodes them with no other file.
+# Written at configure time; CMake re-configures when exo.idl changes.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/exo.idl exo_idl_text)
+string(FIND "${exo_idl_text}" ")exo_idl\"" exo_idl_delimiter_found)
+if(NOT exo_idl_delimiter_found EQUAL -1)
+  message(FATAL_ERROR "idl/exo.idl contains the raw-string delimiter )exo_idl\"")
+endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/exo.idl)
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated_text/exo_msgs/exo_idl_text.h
+  CONTENT "#pragma once\n// Generated from idl/exo.idl at configure time.\n#include <string_view>\nnamespace exo_msgs {\ninline constexpr std::string_view exo_idl_text = R\"exo_idl(@exo_idl_text@)exo_idl\";\n}\n"
+  @ONLY)
+add_library(exo_idl_text INTERFACE)
+add_library(exo::idl_text ALIAS exo_idl_text)
+target_include_directories(exo_idl_text INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/generated_text)

@@ -23,7 +23,12 @@
 #include "dds_transport/participant.h"
 #include "monitor_core.h"
 #include "monitor_estop.h"
+#include "cdr_codec.h"
+#include "monitor_replay.h"
 #include "monitor_run.h"
+#include "mcap/compression.h"
+#include "scenario/scenario_loader.h"
+#include "dds_transport/wire_capture.h"
 #include "process_support/exit_codes.h"
 #include "realtime/stop_signal.h"
 #include "run_output/run_output.h"
@@ -47,11 +52,39 @@ int main(int argc, char** argv) {
   app.add_option("--estop-arm-after-s", estop_options.arm_after_s,
                  "with --estop-on-tracking-error-rad: ignore the run before this time (its initial convergence)")
       ->check(CLI::NonNegativeNumber);
+  std::string record = "both";
+  app.add_option("--record", record, "what the run folder keeps: both (series.csv and run.mcap), csv or mcap")
+      ->check(CLI::IsMember({"both", "csv", "mcap"}));
+  std::string compression = exo::mcap::compression_available(exo::mcap::Compression::zstd) ? "zstd" : "none";
+  app.add_option("--mcap-compression", compression, "run.mcap's chunk compression: none, zstd or lz4")
+      ->check(CLI::IsMember({"none", "zstd", "lz4"}))
+      ->capture_default_str();
+  std::string replay;
+  // A replay takes its scenario from the recording: the positional scenario is needed only without it.
+  app.get_option("scenario")->required(false);
+  app.add_option("--replay", replay,
+                 "recompute a run folder (series.csv, summary.json) offline from a recorded run.mcap; -o names the "
+                 "folder (default: replay/ beside the file)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);  // prints the message (or the help)
     return rc == 0 ? exo::exit_codes::finished : exo::exit_codes::bad_input;
+  }
+
+  if (replay.empty() && options.scenario_path.empty()) {
+    std::cerr << "exo-monitor: error: scenario is required (or --replay run.mcap)\n";
+    return exo::exit_codes::bad_input;
+  }
+  if (!replay.empty()) {
+    exo::rt::install_stop_signal_handlers();
+    return exo::replay_recording({replay, output}, std::cout, std::cerr);
+  }
+  const auto mcap_compression = *exo::mcap::compression_from_name(compression == "none" ? "" : compression);
+  if (!exo::mcap::compression_available(mcap_compression)) {
+    std::cerr << "exo-monitor: error: --mcap-compression " << compression << ": this build has no " << compression
+              << " (install its -dev package and rebuild)\n";
+    return exo::exit_codes::bad_input;
   }
 
   try {
@@ -72,9 +105,13 @@ int main(int argc, char** argv) {
         output, scenario.name,
         scenario.distributed.device == exo::dds::default_device ? settings.mode
                                                                 : scenario.distributed.device + "-" + settings.mode);
+    settings.write_series_csv = record != "mcap";
     exo::NodeCounters counters;
     exo::MonitorCore core(scenario, settings, folder, counters);
 
+    // Before the participant: the status tap uses them until the presence is gone.
+    exo::Mailbox<exo::ReceivedStatus> status_box;
+    std::atomic<bool> running{false};  // statuses are recorded from RUNNING on, as the batches are
     exo::dds::DdsParticipant participant(exo::participant_options("monitor", options));
     exo::NodePresence presence(participant, "monitor", counters);
     presence.set_realtime_settings(exo::rt::describe(rt_report));
@@ -85,11 +122,29 @@ int main(int argc, char** argv) {
       std::cerr << "exo-monitor: error: " << *refused << "\n";
       return exo::exit_codes::peers_missing;
     }
+    const bool recording = record != "csv";
     exo::Mailbox<exo::SourcedBatch> batch_box;
     std::atomic<bool> logging_stopped{false};  // monitor_run.h MonitorRun::logging_stopped
-    exo::dds::Reader<exo_msgs::SampleLogBatch> logs(
+    if (recording) {
+      presence.set_status_tap([&](const exo_msgs::ProcessStatus& status, const exo::SampleSource& source) {
+        if (!running.load(std::memory_order_relaxed)) return;
+        const auto wire = exo::dds::captured_wire_bytes();
+        // A status is a plain type: over data-sharing Fast DDS copies it without a decode, so
+        // nothing was captured. Its CDR is then its own encoding, the same bytes (plain: the
+        // memory layout is the CDR layout).
+        status_box.push({wire.empty() ? exo::cdr_encode(status) : std::vector<std::byte>(wire.begin(), wire.end()),
+                         source, exo::dds::dispatched_source_timestamp_ns()});
+      });
+    }
+    exo::dds::Reader<exo_msgs::SampleLogBatch, exo::dds::WireCapturing<exo_msgs::SampleLogBatchPubSubType>> logs(
         participant, profiles.log_reader, [&](const exo_msgs::SampleLogBatch& b, const exo::SampleSource& source) {
-          if (!logging_stopped.load(std::memory_order_relaxed)) batch_box.push({b, source});
+          if (logging_stopped.load(std::memory_order_relaxed)) return;
+          exo::SourcedBatch sourced{b, source, {}, exo::dds::dispatched_source_timestamp_ns()};
+          if (recording) {
+            const auto wire = exo::dds::captured_wire_bytes();
+            sourced.wire.assign(wire.begin(), wire.end());
+          }
+          batch_box.push(sourced);
         });
     std::optional<exo::MonitorEStop> estop;
     if (estop_options.any()) estop.emplace(participant, estop_options, scenario.reference, std::cout);
@@ -129,6 +184,13 @@ int main(int argc, char** argv) {
       std::cerr << "exo-monitor: error: " << *refused << "\n";
       return exo::exit_codes::peers_missing;
     }
+    std::optional<exo::RunRecorder> recorder;
+    if (recording) {
+      recorder.emplace(exo::RecordingOptions{folder / "run.mcap", mcap_compression},
+                       exo::RecordedRun{exo::scenario_to_yaml(scenario), scenario.source_path, settings.mode, participant.domain_id(),
+                                        participant.device(), plant, presence.reported_settings()});
+    }
+    running.store(true);
     presence.set_state(exo_msgs::PROCESS_RUNNING);
     std::cout << fmt::format("exo-monitor: logging '{}' ({}) on {} -> {}; plant log writer {}\n",
                              scenario.name, settings.mode, participant.where(), folder.string(),
@@ -136,7 +198,8 @@ int main(int argc, char** argv) {
               << std::flush;
 
     return exo::run_monitor({core, presence, batch_box, logging_stopped, estop ? &*estop : nullptr, plant, folder,
-                             participant.domain_id(), presence.reported_settings()},
+                             participant.domain_id(), presence.reported_settings(),
+                             recorder ? &*recorder : nullptr, &status_box},
                             std::cout, std::cerr);
   } catch (const exo::dds::DdsSetupError& e) {
     std::cerr << "exo-monitor: error: " << e.what() << "\n";

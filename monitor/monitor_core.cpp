@@ -87,6 +87,14 @@ std::string_view to_string(RunEnd end) noexcept {
   return "unknown";
 }
 
+std::optional<RunEnd> run_end_from_string(std::string_view text) noexcept {
+  for (const RunEnd end : {RunEnd::running, RunEnd::all_samples, RunEnd::plant_ended, RunEnd::drain_timeout,
+                           RunEnd::plant_lost, RunEnd::stopped}) {
+    if (to_string(end) == text) return end;
+  }
+  return std::nullopt;
+}
+
 MonitorCore::MonitorCore(const Scenario& scenario, const MonitorSettings& settings, const std::filesystem::path& folder,
                          NodeCounters& counters)
     : scenario_(scenario),
@@ -95,7 +103,8 @@ MonitorCore::MonitorCore(const Scenario& scenario, const MonitorSettings& settin
       counters_(counters),
       gate_(counters.foreign_inputs),
       expected_(scenario.sample_count()),
-      csv_(folder / "series.csv", scenario),
+      csv_(settings.write_series_csv ? std::optional<RunCsvWriter>(std::in_place, folder / "series.csv", scenario)
+                                     : std::nullopt),
       metrics_(scenario),
       reference_(scenario.reference) {
   write_file_atomically(folder / "scenario.yaml", scenario_to_yaml(scenario));
@@ -132,12 +141,13 @@ SampleRecord logged_record(const exo_msgs::SampleLog& log, const ReferenceTrajec
 bool MonitorCore::log(const exo_msgs::SampleLog& log) noexcept {
   MonitorState& s = state_;
   const SampleRecord r = logged_record(log, reference_);
-  bool written = false;
+  bool written = !csv_;
   try {
-    written = csv_.write(r);
+    if (csv_) written = csv_->write(r);
   } catch (...) {
     // the line buffer could not grow: the row is lost
   }
+  if (listener_ != nullptr) listener_->on_record(log, r);
   metrics_.add(r);
   ++s.rows;
   if (log.command_received()) {
@@ -197,7 +207,7 @@ MonitorStatus MonitorCore::on_batch(const exo_msgs::SampleLogBatch& batch) noexc
   std::uint64_t failed = 0;
   for (const exo_msgs::SampleLog* r : s.to_log) failed += log(*r) ? 0 : 1;
   // The stream's error flag is sticky: once set, no row of this batch is known to be written.
-  if (csv_.failed()) failed = s.to_log.size();
+  if (csv_ && csv_->failed()) failed = s.to_log.size();
   s.to_log.clear();
   counters_.lost_samples.store(s.sequencer.lost(), std::memory_order_relaxed);
   if (failed == 0) return MonitorStatus::ok;
@@ -268,6 +278,7 @@ RunEnd MonitorCore::end_of_run(Clock::time_point now, const PeerDirectory& peers
     s.plant_event = s.plant_reconnect.update(silent, present, dead, now_ns - silence_ns, now_ns);
     if (s.plant_event != ReconnectEvent::dead && s.plant_event != ReconnectEvent::timed_out) return RunEnd::running;
     s.plant_silence_ns = silence_ns;
+    s.tail_counted_to = expected_;
     try {
       s.sequencer.finish(expected_);  // what the plant never sent is not_received, to the scenario's end
     } catch (...) {
@@ -288,6 +299,7 @@ RunEnd MonitorCore::end_of_run(Clock::time_point now, const PeerDirectory& peers
   } else {
     return RunEnd::running;
   }
+  s.tail_counted_to = std::min(plant_end, expected_);
   try {
     s.sequencer.finish(std::min(plant_end, expected_));
   } catch (...) {
@@ -296,6 +308,23 @@ RunEnd MonitorCore::end_of_run(Clock::time_point now, const PeerDirectory& peers
   counters_.lost_samples.store(s.sequencer.lost(), std::memory_order_relaxed);
   s.interrupted = plant_end < expected_;  // a plant stopped early (its SIGINT came first) cut the run short
   return s.end = end;
+}
+
+void MonitorCore::conclude(RunEnd end, bool interrupted, std::optional<std::uint64_t> tail_counted_to,
+                           std::int64_t plant_silence_ns) noexcept {
+  MonitorState& s = state_;
+  s.end = end;
+  s.interrupted = interrupted;
+  s.plant_silence_ns = plant_silence_ns;
+  s.tail_counted_to = tail_counted_to;
+  if (tail_counted_to) {
+    try {
+      s.sequencer.finish(*tail_counted_to);
+    } catch (...) {
+      // As in end_of_run(): the tail's gap could not be listed; the lost count still comes.
+    }
+  }
+  counters_.lost_samples.store(s.sequencer.lost(), std::memory_order_relaxed);
 }
 
 bool MonitorCore::peers_final(const PeerDirectory& peers) {
@@ -377,10 +406,10 @@ RunSummary MonitorCore::summary(const PeerDirectory& peers, int domain_id, const
 }
 
 RunResults MonitorCore::finish(const PeerDirectory& peers, int domain_id, const std::string& realtime_settings) {
-  const bool series_written = csv_.close();
+  const bool series_written = !csv_ || csv_->close();
   RunSummary run = summary(peers, domain_id, realtime_settings);
   if (!series_written) {
-    run.output_error = csv_.error();
+    run.output_error = csv_->error();
     run.interrupted = true;  // logging stopped at the failed write: the run folder holds part of the run
   }
   return write_run_results(folder_, run, scenario_, metrics_);

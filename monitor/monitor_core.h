@@ -49,6 +49,8 @@ struct MonitorSettings {
   std::chrono::nanoseconds reconnect_timeout{0};
   /// Whether a process of a pid exists on this host (a fake in tests).
   bool (*pid_exists)(std::int64_t) noexcept = process_exists;
+  /// series.csv is written (false: the run is recorded in run.mcap only, --record mcap).
+  bool write_series_csv = true;
 };
 
 enum class MonitorStatus {
@@ -67,6 +69,16 @@ enum class RunEnd {
   stopped,        ///< SIGINT/SIGTERM
 };
 std::string_view to_string(RunEnd end) noexcept;
+/// The RunEnd to_string() names; nullopt for another text.
+std::optional<RunEnd> run_end_from_string(std::string_view text) noexcept;
+
+/// Sees every record the monitor logs, in seq order, as it is logged (the live view, the
+/// recording's derived channels). Called on the monitor's loop thread; must not block.
+class RecordListener {
+ public:
+  virtual ~RecordListener() = default;
+  virtual void on_record(const exo_msgs::SampleLog& log, const SampleRecord& record) noexcept = 0;
+};
 
 /// Latencies of the chain, one value per logged record with its command (unknown ones counted apart).
 struct LatencyLog {
@@ -100,6 +112,8 @@ struct MonitorState {
   ReconnectEvent plant_event = ReconnectEvent::none;  ///< what the newest end_of_run() decided of it
   RunEnd end = RunEnd::running;
   bool interrupted = false;  ///< stopped, or the plant ran fewer samples than the scenario has
+  /// Once over: the seq up to which the samples that never came were counted lost (the tail).
+  std::optional<std::uint64_t> tail_counted_to;
 };
 
 /// The record of one sample of the plant's log as the monitor logs it (series.csv, the metrics,
@@ -111,7 +125,7 @@ class MonitorCore {
  public:
   using Clock = MonitorState::Clock;
 
-  /// Creates series.csv and scenario.yaml in `folder`. Throws std::runtime_error naming a file it
+  /// Creates series.csv (unless settings say not) and scenario.yaml in `folder`. Throws std::runtime_error naming a file it
   /// cannot write. `counters` are the monitor's own, reported in its status.
   MonitorCore(const Scenario& scenario, const MonitorSettings& settings, const std::filesystem::path& folder,
               NodeCounters& counters);
@@ -136,6 +150,14 @@ class MonitorCore {
   bool live_line(Clock::time_point now, std::ostream& out) noexcept;
   /// Takes the peers' clocks as they stand (between batches; about once a second is enough).
   void update_clocks(const PeerDirectory& peers);
+  /// Uses these clocks from now on (a replay: the ones the live run took at this point).
+  void set_clocks(const HopClocks& clocks) noexcept { state_.clocks = clocks; }
+  /// Ends the run as a recording says the live one ended (end, interrupted, the tail counted lost
+  /// up to `tail_counted_to`), instead of end_of_run().
+  void conclude(RunEnd end, bool interrupted, std::optional<std::uint64_t> tail_counted_to,
+                std::int64_t plant_silence_ns) noexcept;
+  /// Sees every record logged from now on (null: none). Not owned.
+  void set_record_listener(RecordListener* listener) noexcept { listener_ = listener; }
   /// Whether the run is over at `now` (stop signal, every sample, the plant ended and drained, or
   /// its drain timed out, or the plant lost: its statuses away longer than
   /// plant_status_silence_limit, the observer's and the controller's rule, counted while the
@@ -157,7 +179,7 @@ class MonitorCore {
   /// output_error).
   RunResults finish(const PeerDirectory& peers, int domain_id, const std::string& realtime_settings);
   /// series.csv's first failed write, "<path>: <the system's reason>"; empty while none failed.
-  [[nodiscard]] const std::string& write_error() const noexcept { return csv_.error(); }
+  [[nodiscard]] const std::string& write_error() const noexcept { return csv_ ? csv_->error() : no_error_; }
   /// The closing lines on the terminal: samples logged and lost, loop latency, tracking per window.
   static void print_report(const nlohmann::json& summary, std::ostream& out);
 
@@ -176,7 +198,9 @@ class MonitorCore {
   PeerGate gate_;
   SampleSource own_;
   std::uint64_t expected_;
-  RunCsvWriter csv_;
+  std::optional<RunCsvWriter> csv_;  ///< absent without series.csv
+  std::string no_error_;
+  RecordListener* listener_ = nullptr;
   RunMetrics metrics_;
   ReferenceTrajectory reference_;  ///< the controller's x_ref(t), for the samples without a command
   MonitorState state_;

@@ -19,6 +19,7 @@ bool log_pending(const MonitorRun& run, std::vector<SourcedBatch>& batches, bool
   run.batches.drain(batches);
   for (const auto& b : batches) {
     const MonitorStatus status = run.core.on_batch(b.batch, b.source);
+    if (run.recorder != nullptr) run.recorder->record_batch(b.wire, b.source, b.publish_ns, status != MonitorStatus::foreign);
     if (status == MonitorStatus::foreign) {
       if (!foreign_reported) {
         foreign_reported = true;
@@ -32,6 +33,27 @@ bool log_pending(const MonitorRun& run, std::vector<SourcedBatch>& batches, bool
     if (status == MonitorStatus::write_failed) return false;
   }
   return true;
+}
+
+/// Records the statuses the tap queued (in arrival order, between the batches of the same pass).
+void record_statuses(const MonitorRun& run, std::vector<ReceivedStatus>& statuses) {
+  if (run.recorder == nullptr || run.statuses == nullptr) return;
+  run.statuses->drain(statuses);
+  for (const auto& s : statuses) run.recorder->record_status(s.wire, s.source, s.publish_ns);
+}
+
+void update_clocks(const MonitorRun& run) {
+  run.core.update_clocks(run.peers);
+  if (run.recorder != nullptr) run.recorder->record_clocks(run.core.state().clocks);
+}
+
+/// The recorder's first failure, once.
+void report_recording_error(const MonitorRun& run, bool& reported, std::ostream& err) {
+  if (reported || run.recorder == nullptr || run.recorder->ok()) return;
+  reported = true;
+  err << "exo-monitor: error: " << run.recorder->error() << " (recording stopped after "
+      << run.recorder->statistics().message_count << " messages; series.csv goes on)\n"
+      << std::flush;
 }
 
 // The offsets change with each status exchange (about once a second).
@@ -57,11 +79,14 @@ void report_plant_event(const MonitorCore& core, const SampleSource& plant, std:
 int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
   MonitorCore& core = run.core;
   std::vector<SourcedBatch> batches;
+  std::vector<ReceivedStatus> statuses;
   bool foreign_reported = false;
+  bool recording_error_reported = false;
   core.start(std::chrono::steady_clock::now());
-  core.update_clocks(run.peers);
+  update_clocks(run);
   auto next_clock_update = std::chrono::steady_clock::now() + clock_update_period;
   for (;;) {
+    record_statuses(run, statuses);
     if (!log_pending(run, batches, foreign_reported, err)) {
       run.logging_stopped.store(true, std::memory_order_relaxed);
       // Reported once, at the first failed write; the run's other processes go on without the monitor.
@@ -74,8 +99,9 @@ int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
     }
     if (run.hooks != nullptr) run.hooks->poll(run.peers);
     const auto now = std::chrono::steady_clock::now();
+    report_recording_error(run, recording_error_reported, err);
     if (now >= next_clock_update) {
-      core.update_clocks(run.peers);
+      update_clocks(run);
       next_clock_update = now + clock_update_period;
     }
     core.live_line(now, out);
@@ -115,11 +141,27 @@ int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
         << " samples had come, the rest are counted lost\n"
         << std::flush;
   }
-  const RunResults results = core.finish(run.peers, run.domain_id, run.realtime_settings);
-  const bool io_failed = logging_stopped || !results.errors.empty() || (run.hooks != nullptr && run.hooks->failed());
+  // The summary and the recording's end both come from this one view of the peers.
+  const PeerSnapshot peers = PeerSnapshot::of(run.peers);
+  bool recording_failed = false;
+  if (run.recorder != nullptr) {
+    record_statuses(run, statuses);
+    const MonitorState& s = core.state();
+    recording_failed = !run.recorder->finish(
+        peers, RecordedEnd{std::string(to_string(s.end)), s.interrupted, s.tail_counted_to, s.plant_silence_ns});
+    report_recording_error(run, recording_error_reported, err);
+  }
+  const RunResults results = core.finish(peers, run.domain_id, run.realtime_settings);
+  const bool io_failed = logging_stopped || recording_failed || !results.errors.empty() ||
+                         (run.hooks != nullptr && run.hooks->failed());
   run.peers.report_state(io_failed || plant_lost ? exo_msgs::PROCESS_FAILED : exo_msgs::PROCESS_FINISHED);
   MonitorCore::print_report(results.summary, out);
   for (const auto& error : results.errors) err << "exo-monitor: error: " << error << "\n";
+  if (run.recorder != nullptr && !recording_failed) {
+    const auto& st = run.recorder->statistics();
+    out << fmt::format("exo-monitor: wrote {} ({} messages, {:.1f} MB)\n", run.recorder->path().string(),
+                       st.message_count, static_cast<double>(st.bytes_written) * 1e-6);
+  }
   if (results.summary_written) {
     out << "exo-monitor: wrote " << (run.folder / "summary.json").string() << "\n" << std::flush;
   } else {

@@ -4,14 +4,18 @@
 /// the peers' final statuses, the run folder and the exit code. exo_monitor_main.cpp wires DDS to it.
 
 #include <atomic>
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "batch_mailbox.h"
 #include "exo_msgs/exo.h"
 #include "monitor_core.h"
 #include "process_support/transport.h"
+#include "run_recorder.h"
 
 namespace exo {
 
@@ -19,6 +23,15 @@ namespace exo {
 struct SourcedBatch {
   exo_msgs::SampleLogBatch batch;
   SampleSource source;
+  std::vector<std::byte> wire;  ///< its payload as received, for run.mcap (empty without a recorder)
+  std::int64_t publish_ns = 0;  ///< the writer's source timestamp
+};
+
+/// A process status as received, for run.mcap.
+struct ReceivedStatus {
+  std::vector<std::byte> wire;
+  SampleSource source;
+  std::int64_t publish_ns = 0;
 };
 
 /// What the operator's e-stop adds to the loop (monitor_estop.h implements it over DDS).
@@ -45,6 +58,8 @@ struct MonitorRun {
   std::filesystem::path folder;
   int domain_id = 0;
   std::string realtime_settings;
+  RunRecorder* recorder = nullptr;              ///< null: no run.mcap
+  Mailbox<ReceivedStatus>* statuses = nullptr;  ///< what the status tap queued, for the recorder
 };
 
 /// Runs until the run ends (the plant's end, its loss, a stop signal or a failed write), writes the

@@ -134,7 +134,11 @@ NodePresence::NodePresence(dds::DdsParticipant& participant, std::string name, c
       secure_(participant.secure()),
       writer_(participant, dds::profile::status_writer),
       reader_(participant, dds::profile::status_reader,
-              [this](const exo_msgs::ProcessStatus& s, const SampleSource& source) { peers_.update(s, source); }) {
+              [this](const exo_msgs::ProcessStatus& s, const SampleSource& source) {
+                peers_.update(s, source);
+                std::lock_guard lock(tap_mutex_);
+                if (status_tap_) status_tap_(s, source);
+              }) {
   if (name_.size() >= 32) throw std::invalid_argument("process name '" + name_ + "' is longer than 31 characters");
   peers_.identify_as(name_, rt::boot_id());
   const auto& prefix = participant.native()->guid().guidPrefix;

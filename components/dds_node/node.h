@@ -20,6 +20,7 @@
 #include "dds_transport/exo_types.h"
 #include "dds_transport/participant.h"
 #include "dds_transport/endpoint.h"
+#include "dds_transport/wire_capture.h"
 #include "process_support/node_counters.h"
 #include "process_support/peer_statuses.h"
 #include "process_support/transport.h"
@@ -121,6 +122,13 @@ class NodePresence final : public PeerDirectory {
   }
   /// Statuses the transport refused to send (also counted in every status's failed_writes).
   [[nodiscard]] std::uint64_t failed_status_writes() const noexcept { return failed_status_writes_.load(); }
+  /// Called on the listener thread with every status received (its own and spoofed ones too),
+  /// after the directory took it; dds::captured_wire_bytes() is its payload there (a recorder's).
+  using StatusTap = std::function<void(const exo_msgs::ProcessStatus&, const SampleSource&)>;
+  void set_status_tap(StatusTap tap) {
+    std::lock_guard lock(tap_mutex_);
+    status_tap_ = std::move(tap);
+  }
   /// Waits until every named peer reported RUNNING (or later); false on timeout or stop signal.
   bool wait_for_running(const std::vector<std::string>& names, std::chrono::duration<double> timeout) const;
 
@@ -137,7 +145,9 @@ class NodePresence final : public PeerDirectory {
   bool secure_;
   PeerStatuses peers_;
   dds::Writer<exo_msgs::ProcessStatus> writer_;
-  dds::Reader<exo_msgs::ProcessStatus> reader_;
+  std::mutex tap_mutex_;  // statuses come about once a second per peer: never contended in practice
+  StatusTap status_tap_;
+  dds::Reader<exo_msgs::ProcessStatus, dds::WireCapturing<exo_msgs::ProcessStatusPubSubType>> reader_;
   std::atomic<int> state_{exo_msgs::PROCESS_STARTING};
   std::array<char, 64> realtime_settings_{};
   std::mutex publish_mutex_;

@@ -2,7 +2,7 @@
 # (exo::idl, from idl/) and the QoS profiles file, whose source-tree path is the default.
 exo_component(dds_transport
   SOURCES participant.cpp endpoint.cpp participant_scan.cpp abandoned_shared_memory.cpp transport_choice.cpp
-          transport_qos.cpp
+          transport_qos.cpp wire_capture.cpp
   PUBLIC_DEPS exo::idl exo::process_support fastrtps fastcdr
   PRIVATE_DEPS exo::shm_cleanup exo::realtime exo::dds_security)
 target_compile_definitions(exo_dds_transport PRIVATE

@@ -1,5 +1,6 @@
 #include "dds_transport/endpoint.h"
 #include "dds_transport/transport_qos.h"
+#include "dds_transport/wire_capture.h"
 #include "realtime/stop_signal.h"
 
 #include <algorithm>
@@ -206,8 +207,13 @@ class ReaderCore::Listener final : public fdds::DataReaderListener {
   void on_data_available(fdds::DataReader* reader) override {
     fdds::SampleInfo info;
     // Take until empty: one notification may stand for several samples.
-    while (reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
+    // A plain type over data-sharing is copied without a decode: nothing captured must then not
+    // be the previous sample's bytes.
+    for (detail::forget_captured_wire_bytes();
+         reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK;
+         detail::forget_captured_wire_bytes()) {
       if (info.valid_data) {
+        detail::set_dispatched_source_timestamp_ns(info.source_timestamp.to_ns());
         // publication_handle is the writer's GUID; the sample identity carries it too.
         dispatch(context, info.publication_handle.isDefined() ? source_of(info.publication_handle)
                                                               : source_of(info.sample_identity.writer_guid()));

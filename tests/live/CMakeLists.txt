@@ -7,3 +7,11 @@ add_test(NAME live.mcap_reference_reader
 set_tests_properties(live.mcap_reference_reader PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 add_subdirectory(foxglove)
+
+if(TARGET exo-plant)
+  # Real runs' run.mcap against the reference readers (@mcap/core, @foxglove/omgidl-serialization).
+  add_test(NAME live.mcap_recorded_runs
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mcap/run_recorded_runs.sh $<TARGET_FILE_DIR:exo-plant> ${PROJECT_SOURCE_DIR} 100)
+  set_tests_properties(live.mcap_recorded_runs PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 150
+    RESOURCE_LOCK exo_distributed_cpu)
+endif()

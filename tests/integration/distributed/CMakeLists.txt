@@ -92,3 +92,6 @@ target_link_libraries(exo-shm-files PRIVATE exo::shm_cleanup CLI11::CLI11 exo::w
 # A participant that lies to a running system (spoof_test.sh): spoofed statuses, far-future samples.
 add_executable(exo-intruder exo_intruder.cpp)
 target_link_libraries(exo-intruder PRIVATE exo::dds_transport CLI11::CLI11 exo::warnings)
+# run.mcap and exo-monitor --replay: three short runs (lockstep, real time, mcap only), ~25 s.
+exo_distributed_test(recording_replay 150
+  ${dist_dir}/recording_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 60)

@@ -106,9 +106,10 @@ start() {
 # start_set TAG SCENARIO DOMAIN MODE DELAY_S ORDER...: the four processes in the given order
 # (plant observer controller monitor), DELAY_S apart; labels TAG-plant etc.; the monitor writes
 # $WORK/TAG-run. CONTROL_OPTS (e.g. --fifo-priority 80) go to the plant, the observer and the controller;
-# SET_OPTS (e.g. --device left) to all four.
+# SET_OPTS (e.g. --device left) to all four; MONITOR_OPTS (e.g. --record mcap) to the monitor.
 CONTROL_OPTS=()
 SET_OPTS=()
+MONITOR_OPTS=()
 start_set() {
   local tag=$1 scenario=$2 domain=$3 mode=$4 delay=$5 first=1 role
   shift 5
@@ -117,7 +118,7 @@ start_set() {
     first=0
     if [ "$role" = monitor ]; then
       start "$tag-monitor" exo-monitor "$scenario" --domain "$domain" --mode "$mode" -o "$WORK/$tag-run" \
-        ${SET_OPTS[@]+"${SET_OPTS[@]}"}
+        ${SET_OPTS[@]+"${SET_OPTS[@]}"} ${MONITOR_OPTS[@]+"${MONITOR_OPTS[@]}"}
     else
       start "$tag-$role" "exo-$role" "$scenario" --domain "$domain" --mode "$mode" ${CONTROL_OPTS[@]+"${CONTROL_OPTS[@]}"} \
         ${SET_OPTS[@]+"${SET_OPTS[@]}"}

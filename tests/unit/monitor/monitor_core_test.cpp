@@ -748,10 +748,10 @@ class MonitorRunTest : public MonitorCoreTest {
 TEST_F(MonitorRunTest, AWholeRunEndsOnThePlantsEndWithTheFolderWrittenAndExitZero) {
   MonitorCore core(scenario_, settings_, folder_, counters_);
   core.accept_from(plant_);
-  box_.push({batch(0, 0, 120), plant_});
-  box_.push({batch(1, 120, 80), plant_});
-  box_.push({batch(2, 0, 5), source(9, 7)});  // another writer's: refused, warned once
-  box_.push({batch(3, 0, 5), source(9, 7)});
+  box_.push({batch(0, 0, 120), plant_, {}, 0});
+  box_.push({batch(1, 120, 80), plant_, {}, 0});
+  box_.push({batch(2, 0, 5), source(9, 7), {}, 0});  // another writer's: refused, warned once
+  box_.push({batch(3, 0, 5), source(9, 7), {}, 0});
   peers_.set("plant", status(exo_msgs::PROCESS_FINISHED, 200), plant_);
   std::ostringstream out, err;
   EXPECT_EQ(run(core, out, err), exit_codes::finished);
@@ -773,7 +773,7 @@ TEST_F(MonitorRunTest, AFullDiskStopsLoggingReportsTheReasonAndExitsSeven) {
   MonitorCore core(scenario_, settings_, folder_, counters_);
   core.accept_from(plant_);
   // More rows than the writer buffers, so a write fails during the run.
-  for (std::uint64_t i = 0; i < 4; ++i) box_.push({batch(i, 50 * i, 50), plant_});
+  for (std::uint64_t i = 0; i < 4; ++i) box_.push({batch(i, 50 * i, 50), plant_, {}, 0});
   peers_.set("plant", status(exo_msgs::PROCESS_FINISHED, 200), plant_);
   std::ostringstream out, err;
   EXPECT_EQ(run(core, out, err), exit_codes::io_error);
