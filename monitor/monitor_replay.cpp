@@ -142,7 +142,9 @@ int replay_recording(const ReplayOptions& options, std::ostream& out, std::ostre
       try {
         return mcap::McapReader::open_file(replay.file);
       } catch (const mcap::McapFormatError& e) {
-        throw BadRecording(replay.file + ": not a complete MCAP file (" + e.what() +
+        std::string why = e.what();
+        if (why.starts_with(replay.file + ": ")) why.erase(0, replay.file.size() + 2);
+        throw BadRecording(replay.file + ": not a complete MCAP file (" + why +
                            "); a monitor stopped by SIGKILL or a full disk leaves one without its summary");
       }
     }();

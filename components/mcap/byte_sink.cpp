@@ -19,11 +19,11 @@ FileByteSink::~FileByteSink() {
 
 bool FileByteSink::write(const std::byte* data, std::size_t size) {
   if (file_ == nullptr) {
-    if (error_.empty()) error_ = "write to closed MCAP file " + path_;
+    if (error_.empty()) error_ = path_ + ": write after the file was closed";
     return false;
   }
   if (std::fwrite(data, 1, size, file_) != size) {
-    error_ = "write to " + path_ + " failed: " + std::strerror(errno);
+    error_ = path_ + ": " + std::strerror(errno);
     return false;
   }
   return true;
@@ -36,7 +36,7 @@ bool FileByteSink::close() {
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!flushed || !closed) {
-    error_ = "closing " + path_ + " failed: " + std::strerror(flushed ? errno : flush_errno);
+    error_ = path_ + ": " + std::strerror(flushed ? errno : flush_errno) + " (closing)";
     return false;
   }
   return true;

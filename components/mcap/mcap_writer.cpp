@@ -81,8 +81,9 @@ bool McapWriter::emit(std::span<const std::byte> bytes) {
   if (!error_.empty()) return false;
   if (!sink_.write(bytes.data(), bytes.size())) {
     const std::string why = sink_.error();
-    return fail("MCAP write of " + std::to_string(bytes.size()) + " bytes at offset " + std::to_string(offset_) +
-                " failed: " + (why.empty() ? std::string("the sink gave no reason") : why));
+    // The sink's reason first: a file sink's names the file and the system's error.
+    return fail((why.empty() ? std::string("the sink gave no reason") : why) + " (MCAP write of " +
+                std::to_string(bytes.size()) + " bytes at offset " + std::to_string(offset_) + ")");
   }
   crc_state_ = crc32_update(crc_state_, bytes);
   offset_ += bytes.size();

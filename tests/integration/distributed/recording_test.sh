@@ -2,7 +2,8 @@
 # run.mcap and --replay: a lockstep and a real-time run of the four processes each leave run.mcap
 # beside series.csv; `exo-monitor --replay run.mcap` writes a run folder whose series.csv is
 # byte-identical and whose summary.json equals the live one; --record mcap writes no series.csv,
-# and its replay equals exo-sim. Bad recordings (a cut file, a file that is not MCAP, an MCAP file
+# and its replay equals exo-sim. run.mcap on a full disk is reported, the rest of the run folder
+# complete. Bad recordings (a cut file, a file that is not MCAP, an MCAP file
 # of another program, replay into the live folder) are refused with exit 2 and a line naming the file.
 # Usage: recording_test.sh <bin-dir> <source-dir> <domain-offset>
 BIN=$1 SRC=$2
@@ -68,7 +69,21 @@ cmp "$WORK/sim/series.csv" "$WORK/mc-replay/series.csv" || fail "the replay of a
 same_summary "$WORK/mc-run" "$WORK/mc-replay"
 MONITOR_OPTS=()
 
-# 4. Bad recordings.
+# 4. run.mcap on a full disk (a link to /dev/full): reported once naming it, the run goes on,
+# series.csv and summary.json complete, the monitor exits 7 and the others 0.
+mkdir -p "$WORK/fd-run"
+ln -s /dev/full "$WORK/fd-run/run.mcap"
+start_set fd "$scenario" "$d" lockstep 0 monitor controller observer plant
+wait_set fd 60 0 7
+[ "${RC[fd-monitor]}" -eq 7 ] || fail "the monitor exited ${RC[fd-monitor]} with run.mcap on a full disk, expected 7"
+for role in plant observer controller; do [ "${RC[fd-$role]}" -eq 0 ] || fail "fd-$role exited ${RC[fd-$role]}"; done
+reports=$(grep -c "error: $WORK/fd-run/run.mcap: No space left on device" "$WORK/fd-monitor.log" || true)
+[ "$reports" -eq 1 ] || fail "the full disk under run.mcap was reported $reports times (expected once)"
+cmp "$WORK/ls-run/series.csv" "$WORK/fd-run/series.csv" || fail "series.csv is not complete when run.mcap's disk is full"
+[ -s "$WORK/fd-run/summary.json" ] || fail "no summary.json when run.mcap's disk is full"
+log "full disk under run.mcap: $(grep -m1 'run.mcap: No space' "$WORK/fd-monitor.log")"
+
+# 5. Bad recordings.
 refused() {  # refused WHAT EXPECTED_TEXT ARGS...
   local what=$1 text=$2 rc=0
   shift 2
@@ -90,4 +105,4 @@ refused "replay into the live folder" "would overwrite" --replay "$WORK/ls-run/r
 refused "a missing file" "missing.mcap: cannot read" --replay "$WORK/missing.mcap" -o "$WORK/bad4"
 cmp "$WORK/ls-run/series.csv" "$WORK/ls-replay/series.csv" || fail "a refused replay touched the live folder"
 check_shm 0
-echo "recording: lockstep, real-time and mcap-only runs replay to the same run folder; 5 bad recordings refused"
+echo "recording: lockstep, real-time and mcap-only runs replay to the same run folder; a full disk under run.mcap reported; 5 bad recordings refused"
