@@ -12,7 +12,7 @@ add_library(exo_launch_core STATIC
 add_library(exo::launch_core ALIAS exo_launch_core)
 # Headers are included as "launch/<file>.h".
 target_include_directories(exo_launch_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(exo_launch_core PUBLIC fmt::fmt PRIVATE exo::shm_cleanup exo::safety yaml-cpp exo::warnings)
+target_link_libraries(exo_launch_core PUBLIC fmt::fmt PRIVATE exo::shm_cleanup exo::safety exo::live_server yaml-cpp exo::warnings)
 target_compile_features(exo_launch_core PUBLIC cxx_std_20)
 
 add_executable(exo-launch exo_launch_main.cpp)

@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "launch/variables.h"
+#include "live_server/bind_endpoint.h"
 
 namespace exo::launch {
 namespace {
@@ -499,6 +500,9 @@ void add_dds_options(const Reader& reader, const LaunchPlan& plan, ProcessSpec& 
   if (plan.discovery_server && exo_program) {
     append("--discovery-server", *plan.discovery_server, "discovery_server");
   }
+  if (!plan.live.empty() && std::filesystem::path(spec.command).filename() == "exo-monitor") {
+    append("--live", plan.live, "live");
+  }
   // The keystore as the process's host sees it: the host's own `security:`, else the file's.
   const HostSpec* host = plan.find_host(spec.host);
   if (exo_program && host != nullptr && !host->security.empty()) {
@@ -565,7 +569,8 @@ LaunchPlan parse_launch_file(const std::string& yaml_text, const std::string& or
   }
   reader.expect_map(root, "");
   reader.expect_keys(root, "",
-                     {"name", "variables", "hosts", "processes", "shutdown", "estop", "transport", "discovery_server", "security"});
+                     {"name", "variables", "hosts", "processes", "shutdown", "estop", "transport", "discovery_server", "security",
+                      "live"});
 
   LaunchPlan plan;
   plan.source_path = origin;
@@ -695,6 +700,11 @@ LaunchPlan parse_launch_file(const std::string& yaml_text, const std::string& or
     if (!plan.security.empty() && plan.security.front() != '/') {
       reader.fail(security, "security", fmt::format("'{}' is not an absolute path (write ${{launch_dir}}/...)", plan.security));
     }
+  }
+  if (const YAML::Node live = root["live"]) {
+    plan.live = expand(live, "live");  // "" = none (a variable's default)
+    std::string why;
+    if (!plan.live.empty() && !live::parse_bind_endpoint(plan.live, why)) reader.fail(live, "live", why);
   }
   std::optional<ProcessSpec> server;
   if (const YAML::Node node = root["discovery_server"]) {

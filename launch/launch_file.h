@@ -95,6 +95,9 @@ struct LaunchPlan {
   /// `security:` (absolute, or "" for none): the keystore every exo program on this host (and on
   /// a host without its own `security:`) gets as --security; "" = no DDS Security (docs/security.md).
   std::string security;
+  /// `live:` ADDRESS:PORT (or "" for none): exo-monitor gets --live there, its live view
+  /// (Foxglove WebSocket and the dashboard, docs/live_channels.md).
+  std::string live;
 
   [[nodiscard]] bool has_terminal_process() const noexcept;
   /// The remote host `name`, or nullptr for "local" (the reader refuses any other name).

@@ -2,6 +2,7 @@
 #   exo-launch launch/local.yaml [--set scenario=scenarios/noise.yaml] [--set domain_id=7]
 #                                [--set mode=lockstep] [--set device=left-leg]
 #                                [--set run_folder=runs/my-run] [--set security=/abs/keys]
+#                                [--set live=127.0.0.1:8765]
 # The run ends when the monitor (the terminal process) has written its summary and exited; the
 # others are then stopped with SIGINT. ${build_dir} is the folder of exo-launch, where the build
 # puts exo-plant & co (override: --set build_dir=...).
@@ -13,7 +14,9 @@ variables:
   device: exo      # the device name: every process (and the e-stop) joins only this device's endpoints
   run_folder: ""   # "" = runs/<scenario>-<mode>-<date-time>
   security: ""     # a keystore (exo-security create): DDS Security on every process; "" = off
+  live: ""         # ADDRESS:PORT: the monitor serves the live view there (Foxglove, dashboard); "" = off
 security: ${security}
+live: ${live}
 processes:
   - name: plant
     command: ${build_dir}/exo-plant

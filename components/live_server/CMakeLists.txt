@@ -3,5 +3,5 @@
 # libboost-dev), nlohmann_json for the protocol's JSON. No DDS.
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
-exo_component(live_server SOURCES live_server.cpp protocol.cpp
+exo_component(live_server SOURCES live_server.cpp protocol.cpp bind_endpoint.cpp
   PRIVATE_DEPS Boost::headers Threads::Threads nlohmann_json::nlohmann_json)

@@ -262,10 +262,12 @@ case "$CASE" in
     ;;
 
   local_yaml)
-    # The shipped launch file, against stand-ins for the four executables.
+    # The shipped launch file, against stand-ins for the four executables. The monitor (the
+    # terminal process) waits a moment: its exit stops the others with SIGINT, which would kill a
+    # stand-in not yet past its echo (the run's end is the terminal process's, as it should be).
     mkdir -p "$WORK/bin"
     for exe in exo-plant exo-observer exo-controller exo-monitor; do
-      printf '#!/bin/sh\necho "%s $*"\n' "$exe" >"$WORK/bin/$exe"
+      printf '#!/bin/sh\n%secho "%s $*"\n' "$([ "$exe" = exo-monitor ] && echo 'sleep 1; ')" "$exe" >"$WORK/bin/$exe"
       chmod +x "$WORK/bin/$exe"
     done
     local_file="$HERE/../../../launch/local.yaml"
@@ -285,6 +287,11 @@ case "$CASE" in
       grep -qE "^\[$name *\] exo-$name .*nominal\.yaml --domain 7 --mode realtime --device left-leg$" "$WORK/out" ||
         fail "$name args not resolved"
     done
+    # live=ADDRESS:PORT reaches the monitor alone as --live.
+    run_launch "$local_file" --dry-run --set "build_dir=$WORK/bin" --set live=127.0.0.1:8765
+    expect_rc 0 "$RC"
+    grep -qE "^    $WORK/bin/exo-monitor .* --live 127\.0\.0\.1:8765" "$WORK/out" || fail "the monitor did not get --live"
+    [ "$(grep -c -- '--live' "$WORK/out")" -eq 1 ] || fail "--live given to another process than the monitor"
     run_launch "$local_file" --set "build_dir=$WORK/nonexistent"
     expect_rc 2 "$RC"
     expect_line "$WORK/err" "processes[0].command: '$WORK/nonexistent/exo-plant' does not exist"
