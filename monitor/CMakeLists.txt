@@ -11,3 +11,4 @@ target_link_libraries(exo_monitor_core PUBLIC exo::process_support exo::run_outp
 add_executable(exo-monitor exo_monitor_main.cpp monitor_estop.cpp)
 target_link_libraries(exo-monitor PRIVATE exo::monitor_core exo::dds_node exo::estop_request exo::run_output
   CLI11::CLI11 fmt::fmt exo::warnings)
+add_subdirectory(dashboard)  # the page exo-monitor --live serves

@@ -7,3 +7,4 @@ add_test(NAME live.mcap_reference_reader
 set_tests_properties(live.mcap_reference_reader PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 add_subdirectory(foxglove)
+add_subdirectory(dashboard)
