@@ -31,7 +31,7 @@
     { id: "d2", channel: "disturbances", yLabel: "torque (N·m)", digits: 3, series: [
       { field: "d2_Nm", label: "d2 true", stroke: colors.green },
       { field: "d2_hat_Nm", label: "d2 estimated", stroke: colors.purple, dash: [6, 4] }] },
-    { id: "deadline", channel: "latency", yLabel: "misses (count)", digits: 0, stepped: true, series: [
+    { id: "deadline", channel: "latency", yLabel: "misses (count)", digits: 0, stepped: true, countRange: true, series: [
       { field: "deadline_misses", label: "deadline misses", stroke: colors.orange }] },
   ];
 
@@ -113,6 +113,8 @@
       height: PLOT_HEIGHT,
       scales: {
         x: { time: false, range: () => windowRange() },
+        // A count from 0, its line clear of the bottom edge even while it stays at 0.
+        ...(spec.countRange ? { y: { range: (u, min, max) => { const top = Math.max(4, Math.ceil((max || 0) * 1.1)); return [-0.05 * top, top]; } } } : {}),
       },
       axes: [axisStyle("t (s)", 40), axisStyle(spec.yLabel, 64)],
       cursor: { drag: { x: false, y: false } },
@@ -314,6 +316,7 @@
     const element = $("connection");
     element.dataset.state = state;
     element.textContent = text;
+    document.body.dataset.connection = state;
   }
 
   function connectedText() {

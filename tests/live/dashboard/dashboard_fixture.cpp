@@ -90,6 +90,10 @@ int main(int argc, char** argv) {
     exo::live::LiveServerOptions options;
     options.server_name = "exo-dashboard-fixture";
     options.static_root = argv[1];
+    // Six samples a millisecond: a ring of 8192 rides out 1.3 s of the io thread starved of the
+    // CPU (a loaded 2-core machine), where the default 1024 would refuse samples after 170 ms.
+    options.intake_capacity_samples = 8192;
+    options.max_payload_bytes = 2048;
     if (argc > 2) {
       const std::uint64_t port = parse_unsigned(argv[2], "port");
       if (port > 65535) throw std::invalid_argument("port must be at most 65535, got " + std::to_string(port));

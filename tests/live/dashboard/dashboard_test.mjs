@@ -2,7 +2,8 @@
 // exo-dashboard-fixture, which serves the staged page and publishes the pattern of pattern.mjs.
 // Checks that the page shows what was published (and that it changes), that every plot drew its
 // series, the process table, the monitor's counters, an error state when the server goes away
-// and a reconnection when it is back. Saves screenshots into <output folder>.
+// and a reconnection when it is back; then runs the real-run check (dashboard_check.mjs) on it.
+// Saves screenshots into <output folder>.
 // Usage: node dashboard_test.mjs <exo-dashboard-fixture> <staged dashboard folder> <output folder>
 import { spawn } from "node:child_process";
 import { mkdirSync } from "node:fs";
@@ -11,6 +12,7 @@ import { createInterface } from "node:readline";
 import {
   CheckFailure, check, checkAllRoles, checkPlotsDrawn, checkWindow, openDashboard, sleep, snapshot, waitFor,
 } from "./checks.mjs";
+import { checkLiveDashboard } from "./dashboard_check.mjs";
 import { expected, expectedHistogram, realtimeSettings, roles } from "./pattern.mjs";
 
 // Trigonometry in V8 and in the C library may differ in the last bit; everything else is exact.
@@ -188,6 +190,11 @@ async function main() {
     check(back.plotData.tracking[0][0] < 5, `after the reconnection the tracking plot starts at t=${back.plotData.tracking[0][0]} s, not with the new run`);
     checkLatestAgainstPattern(back);
     console.log(`reconnected: "${back.connectionText}", tracking k ${back.latest.tracking.k}`);
+
+    // The real-run check (dashboard_check.mjs, for exo-monitor --live) holds on the fixture, in a browser of its own.
+    const result = await checkLiveDashboard(url, join(outputDir, "dashboard_check.png"), 3);
+    console.log(`dashboard_check.mjs on the fixture: tracking k ${result.trackingK.join(" -> ")}, ` +
+      `roles ${result.processes.map((row) => `${row.role}:${row.state}`).join(" ")}; screenshot: ${result.screenshot}`);
     await stopFixture(fixture);
 
     check(problems.length === 0, `the page reported problems:\n  ${problems.join("\n  ")}`);
