@@ -18,6 +18,7 @@ packages=(
   libnetfilter-queue-dev   # exo-packet-delayer (tests/support): the network fault test's delay and loss
   tcpdump   # the security test's capture (tests/integration/security)
   libzstd-dev liblz4-dev   # MCAP chunk compression (components/mcap); without them only uncompressed chunks
+  chromium   # the dashboard's browser test (tests/live/dashboard): headless /usr/bin/chromium
 )
 
 missing=()
@@ -35,10 +36,10 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# The npm packages: the reference clients the live tests run (tests/live/*), each pinned by its
-# package-lock.json. A failed install leaves no node_modules, so its test reports itself skipped
-# rather than failing half-installed.
-for folder in tests/live/*/; do
+# The npm packages: the reference clients the live tests run (tests/live/*) and the dashboard's
+# chart library (monitor/dashboard), each pinned by its package-lock.json. A failed install leaves
+# no node_modules, so its test reports itself skipped rather than failing half-installed.
+for folder in tests/live/*/ monitor/dashboard/; do
   folder=${folder%/}
   [ -f "$folder/package-lock.json" ] || continue
   [ -d "$folder/node_modules" ] && continue
