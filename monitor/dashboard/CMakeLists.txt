@@ -10,18 +10,20 @@ set(exo_dashboard_uplot ${CMAKE_CURRENT_SOURCE_DIR}/node_modules/uplot/dist)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR})
 
 if(EXISTS ${exo_dashboard_uplot}/uPlot.iife.min.js AND EXISTS ${exo_dashboard_uplot}/uPlot.min.css)
+  # uPlot is MIT-licensed: its licence goes with the copy.
   set(exo_dashboard_sources
     ${CMAKE_CURRENT_SOURCE_DIR}/index.html ${CMAKE_CURRENT_SOURCE_DIR}/dashboard.js
     ${CMAKE_CURRENT_SOURCE_DIR}/dashboard.css
-    ${exo_dashboard_uplot}/uPlot.iife.min.js ${exo_dashboard_uplot}/uPlot.min.css)
-  set(exo_dashboard_names index.html dashboard.js dashboard.css uPlot.iife.min.js uPlot.min.css)
+    ${exo_dashboard_uplot}/uPlot.iife.min.js ${exo_dashboard_uplot}/uPlot.min.css
+    ${exo_dashboard_uplot}/../LICENSE)
+  set(exo_dashboard_names index.html dashboard.js dashboard.css uPlot.iife.min.js uPlot.min.css uPlot-LICENSE.txt)
 else()
   message(STATUS "exo dashboard: ${CMAKE_CURRENT_SOURCE_DIR}/node_modules is missing (scripts/setup.sh runs npm ci): "
                  "staging a page that says so")
   set(exo_dashboard_sources ${CMAKE_CURRENT_SOURCE_DIR}/needs_setup.html)
   set(exo_dashboard_names index.html)
   file(REMOVE ${exo_dashboard_dir}/dashboard.js ${exo_dashboard_dir}/dashboard.css
-       ${exo_dashboard_dir}/uPlot.iife.min.js ${exo_dashboard_dir}/uPlot.min.css)
+       ${exo_dashboard_dir}/uPlot.iife.min.js ${exo_dashboard_dir}/uPlot.min.css ${exo_dashboard_dir}/uPlot-LICENSE.txt)
 endif()
 
 set(exo_dashboard_outputs)
