@@ -12,6 +12,7 @@
   const MESSAGE_DATA_HEADER_BYTES = 1 + 4 + 8;  // op, subscription id (u32 LE), timestamp (u64 LE, ns)
   const STALE_AFTER_MS = 3000;
   const PLOT_HEIGHT = 190;
+  const BREAK_AFTER_S = 0.5;
   const RECONNECT_DELAYS_MS = [1000, 2000, 5000];
   const ROLE_ORDER = ["plant", "observer", "controller", "monitor"];
 
@@ -65,6 +66,12 @@
       this.columns = fields.map(() => []);
     }
     push(message) {
+      // Samples further apart than BREAK_AFTER_S (data paused, records lost) are not joined.
+      const last = this.t.length > 0 ? this.t[this.t.length - 1] : null;
+      if (last !== null && message.t_s - last > BREAK_AFTER_S) {
+        this.t.push((last + message.t_s) / 2);
+        for (const column of this.columns) column.push(null);
+      }
       this.t.push(message.t_s);
       this.fields.forEach((field, i) => {
         const value = message[field];

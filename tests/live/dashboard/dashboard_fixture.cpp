@@ -1,7 +1,8 @@
 // exo-dashboard-fixture: a LiveServer serving the staged dashboard folder and publishing the live
 // channels' JSON forms (/exo/<name>/json, docs/dashboard.md) with a known pattern at 1 kHz, for
 // the dashboard's browser test (dashboard_test.mjs). Prints "port <n>" once listening, then
-// publishes for <seconds> or until stdin closes.
+// publishes for <seconds> or until stdin closes (a line "pause" on stdin stops publishing, "resume"
+// starts again).
 // Usage: exo-dashboard-fixture <static root> [port (0: ephemeral)] [seconds (default 120)]
 //
 // Sample k, t_s = k * 0.001 (timestamp k ms), w(f) = 2*pi*f*t_s (pattern.mjs computes the same):
@@ -16,6 +17,7 @@
 // controller and monitor (STARTING in the first second, then RUNNING).
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -121,10 +123,16 @@ int main(int argc, char** argv) {
     std::printf("port %u\n", static_cast<unsigned>(server.port()));
     std::fflush(stdout);
 
-    // Ends early when the test closes our stdin.
+    // Ends early when the test closes our stdin; a line "pause" stops publishing (the samples go
+    // on being computed), "resume" starts again.
     std::atomic<bool> stdin_open{true};
+    std::atomic<bool> paused{false};
     std::thread watcher([&] {
-      while (std::fgetc(stdin) != EOF) {
+      std::array<char, 64> line{};
+      while (std::fgets(line.data(), static_cast<int>(line.size()), stdin) != nullptr) {
+        const std::string command(line.data());
+        if (command == "pause\n") paused = true;
+        if (command == "resume\n") paused = false;
       }
       stdin_open = false;
     });
@@ -132,6 +140,7 @@ int main(int argc, char** argv) {
 
     std::uint64_t refused = 0;
     const auto publish = [&](exo::live::ChannelId id, std::uint64_t k, const Json& message) {
+      if (paused.load()) return;
       const std::string text = message.dump();
       if (!server.publish(id, k * 1'000'000ull, std::as_bytes(std::span<const char>(text.data(), text.size())))) ++refused;
     };

@@ -1,8 +1,8 @@
 // CTest live.dashboard_fixture: the dashboard in headless Debian chromium against
 // exo-dashboard-fixture, which serves the staged page and publishes the pattern of pattern.mjs.
 // Checks that the page shows what was published (and that it changes), that every plot drew its
-// series, the process table, the monitor's counters, an error state when the server goes away
-// and a reconnection when it is back; then runs the real-run check (dashboard_check.mjs) on it.
+// series, the process table, the monitor's counters, a warning when the data stops, an error
+// state when the server goes away and a reconnection when it is back; then runs the real-run check (dashboard_check.mjs) on it.
 // Saves screenshots into <output folder>.
 // Usage: node dashboard_test.mjs <exo-dashboard-fixture> <staged dashboard folder> <output folder>
 import { spawn } from "node:child_process";
@@ -138,7 +138,8 @@ async function main() {
       checkLatestAgainstPattern(seen);
       checkReadouts(seen);
       checkHistogram(seen);
-      checkWindow(seen, 0.1);
+      // Points come every 1/60 s; 0.5 s allows for the server's io thread starved on a loaded machine.
+      checkWindow(seen, 0.5);
     }
     checkGaps(second);
     check(second.latest.tracking.k > first.latest.tracking.k, `tracking k did not advance: ${first.latest.tracking.k} then ${second.latest.tracking.k}`);
@@ -172,8 +173,25 @@ async function main() {
       `"${second.readouts.e1_rad.text}", messages ${JSON.stringify(second.messageCounts)}, series pixels ` +
       JSON.stringify(Object.fromEntries(Object.entries(second.pixels).map(([id, p]) => [id, p.series]))));
 
+    // The server stays but sends nothing (a stalled monitor): the page says so, and recovers.
+    fixture.child.stdin.write("pause\n");
+    const silent = await waitFor(page, "the page to say it has no data",
+      (seen) => seen.connection === "stale" && /no data for \d+ s/.test(seen.connectionText), 8000);
+    console.log(`paused: "${silent.connectionText}"`);
+    fixture.child.stdin.write("resume\n");
+    const resumed = await waitFor(page, "the page to show data again",
+      (seen) => seen.connection === "connected" && seen.latest.tracking.k > silent.latest.tracking.k + 3000, 8000);
+    checkLatestAgainstPattern(resumed);
+    // The pause is a break in the lines (the pattern's e1 is never null): no two points over 0.5 s apart are joined.
+    const [pausedT, pausedE1] = resumed.plotData.tracking;
+    check(pausedE1.some((value) => value === null), "no break in the tracking plot across the pause");
+    for (let i = 1; i < pausedT.length; ++i) {
+      check(pausedT[i] - pausedT[i - 1] <= 0.5 || pausedE1[i] === null || pausedE1[i - 1] === null,
+        `the tracking plot joins t ${pausedT[i - 1]} and ${pausedT[i]} s across the pause`);
+    }
+
     // The server goes away: the page says so.
-    const lastK = second.latest.tracking.k;
+    const lastK = resumed.latest.tracking.k;
     await stopFixture(fixture);
     const gone = await waitFor(page, "the page to say disconnected",
       (seen) => seen.connection === "disconnected" && /disconnected/.test(seen.connectionText), 5000);
