@@ -26,3 +26,11 @@ add_executable(exo-mcap-benchmark mcap_benchmark.cpp)
 target_link_libraries(exo-mcap-benchmark PRIVATE exo::mcap fmt::fmt benchmark::benchmark exo::warnings)
 add_test(NAME benchmark.mcap.smoke COMMAND exo-mcap-benchmark --benchmark_min_time=0.01)
 set_tests_properties(benchmark.mcap.smoke PROPERTIES LABELS bench)
+
+# exo-monitor's writers on a real run's samples: series.csv against run.mcap (none/zstd/lz4).
+# Run: build/release/bin/exo-recording-benchmark runs/<run>/run.mcap (scripts/live_benchmark.sh makes one).
+if(TARGET exo_monitor_core)
+  add_executable(exo-recording-benchmark recording_benchmark.cpp)
+  target_link_libraries(exo-recording-benchmark PRIVATE exo::monitor_core exo::scenario exo::mcap fmt::fmt
+    nlohmann_json::nlohmann_json exo::warnings)
+endif()

@@ -7,6 +7,7 @@ add_test(NAME live.mcap_reference_reader
 set_tests_properties(live.mcap_reference_reader PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 add_subdirectory(foxglove)
+add_subdirectory(dashboard)
 
 if(TARGET exo-plant)
   # Real runs' run.mcap against the reference readers (@mcap/core, @foxglove/omgidl-serialization).
