@@ -46,6 +46,8 @@ class LatencyHistogram {
   [[nodiscard]] std::uint64_t overflow() const noexcept { return overflow_; }
   [[nodiscard]] std::int64_t min_ns() const noexcept { return count_ ? min_ns_ : 0; }
   [[nodiscard]] std::int64_t max_ns() const noexcept { return count_ ? max_ns_ : 0; }
+  /// The values counted in one bucket (< bucket_count), for drawing the histogram.
+  [[nodiscard]] std::uint64_t bucket_value_count(std::uint64_t bucket) const noexcept { return counts_[bucket]; }
 
   /// The bucket a value ≥ 0 below range_end_ns falls in, and that bucket's bounds [lower, upper) in ns.
   [[nodiscard]] static std::uint64_t bucket_of(std::int64_t value_ns) noexcept;
