@@ -14,6 +14,32 @@ std::string ros2msg_schema_name(const ChannelName& channel) {
 }
 std::string json_schema_name(const ChannelName& channel) { return fmt::format("exo_live/{}", channel.type_name); }
 
+bool is_ros2_field_name(std::string_view name) noexcept {
+  const auto lower = [](char c) { return c >= 'a' && c <= 'z'; };
+  const auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  if (name.empty() || !lower(name.front()) || name.back() == '_') return false;
+  for (std::size_t i = 1; i < name.size(); ++i) {
+    const char c = name[i];
+    if (c == '_') {
+      if (name[i - 1] == '_') return false;
+    } else if (!lower(c) && !digit(c)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::string ros2_field_name(std::string_view name) {
+  std::string lower(name);
+  for (char& c : lower) {
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  }
+  if (!is_ros2_field_name(lower)) {
+    throw std::logic_error(fmt::format("live channels: field '{}' has no valid ROS 2 name ('{}')", name, lower));
+  }
+  return lower;
+}
+
 namespace codec_detail {
 
 std::string json_schema_property(std::string_view ros2_type) {

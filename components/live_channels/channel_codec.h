@@ -2,7 +2,9 @@
 /// Schemas and encoders of the live channels, all derived from each message's Serialize()
 /// (channel_messages.h).
 ///
-/// - ros2msg_schema<M>(): the ROS 2 .msg text, one "<type> <name>\n" line per field.
+/// - ros2msg_schema<M>(): the ROS 2 .msg text, one "<type> <name>\n" line per field, the name in
+///   lower case (ros2_field_name: ROS 2 and Foxglove's .msg parser accept only
+///   `[a-z](_?[a-z0-9]+)*`), so d1_Nm is d1_nm in the CDR encoding and d1_Nm in the JSON one.
 /// - json_schema<M>(): a JSON Schema object with every field required and nothing else allowed.
 /// - encode_cdr(message, out): ROS 2 CDR: the encapsulation header 00 01 00 00 (CDR, little
 ///   endian), then each field in order, aligned to its size relative to the byte after the header;
@@ -60,9 +62,16 @@ struct FieldType<BoundedArray<std::uint64_t, N>> {
 
 /// One field as the schemas describe it.
 struct FieldDescription {
-  std::string_view name;
+  std::string_view name;       ///< as in the JSON encoding (series.csv's column where it is one)
+  std::string ros2_name;       ///< as in the ros2msg schema and the CDR encoding: lower case
   std::string_view ros2_type;  ///< "uint64", "float64[]", "string", ...
 };
+
+/// A field's ros2msg name: `name` in lower case. Throws std::logic_error naming the field if the
+/// result is not a valid ROS 2 field name.
+std::string ros2_field_name(std::string_view name);
+/// Whether `name` matches ROS 2's field name rule, [a-z](_?[a-z0-9]+)*.
+bool is_ros2_field_name(std::string_view name) noexcept;
 
 namespace codec_detail {
 
@@ -224,12 +233,12 @@ void for_each_field(F&& f) {
   message.Serialize(&archive);
 }
 
-/// The ros2msg text of M: "uint64 k\nfloat64 t_s\n...".
+/// The ros2msg text of M: "uint64 k\nfloat64 t_s\n...", names in lower case.
 template <typename M>
 std::string ros2msg_schema() {
   std::string text;
   for_each_field<M>([&text](std::string_view name, std::string_view type) {
-    text.append(type).append(" ").append(name).append("\n");
+    text.append(type).append(" ").append(ros2_field_name(name)).append("\n");
   });
   return text;
 }

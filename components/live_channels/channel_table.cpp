@@ -18,7 +18,7 @@ ChannelDescription describe(bool per_sample) {
   d.json_schema_name = exo::live::json_schema_name(M::channel);
   d.ros2msg_schema = ros2msg_schema<M>();
   d.json_schema = exo::live::json_schema<M>();
-  for_each_field<M>([&d](std::string_view name, std::string_view type) { d.fields.push_back({name, type}); });
+  for_each_field<M>([&d](std::string_view name, std::string_view type) { d.fields.push_back({name, ros2_field_name(name), type}); });
   return d;
 }
 
@@ -43,6 +43,7 @@ std::string channel_table_markdown() {
     for (const FieldDescription& f : d.fields) {
       if (!fields.empty()) fields += ", ";
       fields += fmt::format("`{} {}`", f.ros2_type, f.name);
+      if (f.ros2_name != f.name) fields += fmt::format(" (cdr `{}`)", f.ros2_name);
     }
     text += fmt::format("| `{}`<br>`{}` | `{}`<br>`{}` | {} | {} |\n", d.cdr_topic, d.json_topic,
                         d.ros2msg_schema_name, d.json_schema_name, d.per_sample ? "per record" : "periodic",

@@ -22,7 +22,7 @@ struct ChannelDescription {
 std::vector<ChannelDescription> channel_table();
 
 /// The Markdown table of docs/live_channels.md: one row per channel with its topics, schema names
-/// and fields ("name type").
+/// and fields ("type name", and the ros2msg name where it differs).
 std::string channel_table_markdown();
 
 }  // namespace exo::live

@@ -5,3 +5,14 @@ target_link_libraries(exo-live-server-fixture PRIVATE exo::live_server exo::warn
 add_test(NAME live.foxglove_reference_client
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_client.sh $<TARGET_FILE:exo-live-server-fixture>)
 set_tests_properties(live.foxglove_reference_client PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# The live channels exo-monitor publishes (components/live_channels), every one decoded by the
+# reference client with its advertised schema: exo-live-channels-fixture feeds LivePublisher a
+# known pattern, channels_client.mjs checks every channel in both encodings.
+if(TARGET exo::live_channels)
+  add_executable(exo-live-channels-fixture live_channels_fixture.cpp)
+  target_link_libraries(exo-live-channels-fixture PRIVATE exo::live_channels exo::warnings)
+  add_test(NAME live.foxglove_channels_reference_client
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_client.sh $<TARGET_FILE:exo-live-channels-fixture> channels_client.mjs)
+  set_tests_properties(live.foxglove_channels_reference_client PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()

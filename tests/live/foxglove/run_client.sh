@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# CTest live.foxglove_reference_client: the reference Foxglove client (client.mjs) against
-# exo-live-server-fixture. Exit 77 (skipped) only when node, npm or this folder's node_modules
+# CTest live.foxglove_reference_client (client.mjs against exo-live-server-fixture) and
+# live.foxglove_channels_reference_client (channels_client.mjs against exo-live-channels-fixture). Exit 77 (skipped) only when node, npm or this folder's node_modules
 # (scripts/setup.sh: npm ci --prefix tests/live/foxglove) are missing.
-# Usage: run_client.sh <path to exo-live-server-fixture>
+# Usage: run_client.sh <path to the fixture> [client script in this folder, default client.mjs]
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-fixture="${1:?usage: run_client.sh <path to exo-live-server-fixture>}"
+fixture="${1:?usage: run_client.sh <path to the fixture> [client script]}"
+script="${2:-client.mjs}"
 if ! command -v node > /dev/null || ! command -v npm > /dev/null; then
   echo "SKIP: node or npm is not installed"
   exit 77
@@ -18,4 +19,4 @@ if [ "$missing" -ne 0 ]; then
   echo "SKIP: $here/node_modules is missing (run scripts/setup.sh, or npm ci --prefix tests/live/foxglove)"
   exit 77
 fi
-exec node "$here/client.mjs" "$fixture"
+exec node "$here/$script" "$fixture"

@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <cctype>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -173,15 +175,40 @@ void expect_json_parses_to(const M& message, std::string_view text) {
   }
 }
 
-TEST(LiveChannels, Ros2msgSchemasAreTheContractsFieldLists) {
+// ROS 2 field names are lower case: the contract's d1_Nm is d1_nm in the ros2msg schema.
+std::string lower_case(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+
+TEST(LiveChannels, Ros2msgSchemasAreTheContractsFieldListsInLowerCase) {
   std::size_t channels = 0;
   for_each_channel([&]<typename M>(M*) {
     ++channels;
     const std::string name(M::channel.name);
     ASSERT_TRUE(contract().contains(name)) << name << " is not a channel of the contract";
-    EXPECT_EQ(ros2msg_schema<M>(), contract().at(name)) << name;
+    EXPECT_EQ(ros2msg_schema<M>(), lower_case(contract().at(name))) << name;
   });
   EXPECT_EQ(channels, contract().size());
+  EXPECT_EQ(ros2msg_schema<msg::Disturbances>(),
+            "uint64 k\nfloat64 t_s\nfloat64 d1_nm\nfloat64 d2_nm\nfloat64 d1_hat_nm\nfloat64 d2_hat_nm\n");
+}
+
+TEST(LiveChannels, Ros2FieldNamesFollowTheRos2RuleAndStayDistinct) {
+  for (const char* good : {"k", "t_s", "x2_rad_s", "p50_us", "d1_hat_nm", "a1_2b"}) {
+    EXPECT_TRUE(is_ros2_field_name(good)) << good;
+  }
+  for (const char* bad : {"", "d1_Nm", "_k", "k_", "a__b", "1k", "K", "a-b"}) {
+    EXPECT_FALSE(is_ros2_field_name(bad)) << bad;
+  }
+  EXPECT_EQ(ros2_field_name("applied_u1_Nm"), "applied_u1_nm");
+  EXPECT_THROW((void)ros2_field_name("bad__name"), std::logic_error);
+  for_each_channel([&]<typename M>(M*) {
+    std::set<std::string> names;
+    for_each_field<M>([&](std::string_view field, std::string_view) {
+      EXPECT_TRUE(names.insert(ros2_field_name(field)).second) << M::channel.name << "." << field;
+    });
+  });
 }
 
 TEST(LiveChannels, TopicsAndSchemaNamesFollowTheContract) {

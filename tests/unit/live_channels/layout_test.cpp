@@ -41,7 +41,7 @@ TEST(LiveChannelTable, FoxgloveLayoutNamesOnlyTopicsAndFieldsOfTheTable) {
   std::map<std::string, std::map<std::string, std::string>> fields_by_topic;  // topic -> field -> type
   for (const ChannelDescription& d : channel_table()) {
     for (const FieldDescription& f : d.fields) {
-      fields_by_topic[d.cdr_topic][std::string(f.name)] = std::string(f.ros2_type);
+      fields_by_topic[d.cdr_topic][f.ros2_name] = std::string(f.ros2_type);  // CDR: the ros2msg names
       fields_by_topic[d.json_topic][std::string(f.name)] = std::string(f.ros2_type);
     }
   }
