@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <string_view>
 #include <tuple>
+#include <type_traits>
 
 #include "serialize/field.h"
 

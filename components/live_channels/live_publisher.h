@@ -8,6 +8,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 
 #include "live_channels/channel_codec.h"
 #include "live_channels/channel_inputs.h"
