@@ -24,6 +24,7 @@
 #include "monitor_core.h"
 #include "monitor_estop.h"
 #include "cdr_codec.h"
+#include "live_options.h"
 #include "monitor_replay.h"
 #include "monitor_run.h"
 #include "mcap/compression.h"
@@ -59,6 +60,8 @@ int main(int argc, char** argv) {
   app.add_option("--mcap-compression", compression, "run.mcap's chunk compression: none, zstd or lz4")
       ->check(CLI::IsMember({"none", "zstd", "lz4"}))
       ->capture_default_str();
+  exo::LiveOptions live_options;
+  exo::add_live_options(app, live_options);
   std::string replay;
   // A replay takes its scenario from the recording: the positional scenario is needed only without it.
   app.get_option("scenario")->required(false);
@@ -98,6 +101,8 @@ int main(int argc, char** argv) {
     settings.drain = std::chrono::duration_cast<std::chrono::nanoseconds>(
         std::chrono::duration<double>(drain_s >= 0.0 ? drain_s : lockstep ? 10.0 : 2.0));
     const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
+    // Up before the peers: a dashboard opened now shows the run from its first sample.
+    const std::unique_ptr<exo::live::LiveServer> live_server = exo::start_live_server(live_options, std::cout, std::cerr);
     const exo::rt::RealtimeReport rt_report = exo::rt::apply_realtime_options(exo::realtime_options(options), std::cerr);
     // Another device's monitor may start the same scenario in the same second: its default folder
     // is named after its device too.
@@ -190,6 +195,12 @@ int main(int argc, char** argv) {
                        exo::RecordedRun{exo::scenario_to_yaml(scenario), scenario.source_path, settings.mode, participant.domain_id(),
                                         participant.device(), plant, presence.reported_settings()});
     }
+    std::optional<exo::LiveView> live_view;
+    if (live_server || recorder) {
+      live_view.emplace(live_server.get(), recorder ? &*recorder : nullptr, scenario.sample_period_s(),
+                        scenario.sample_count());
+      core.set_record_listener(&*live_view);
+    }
     running.store(true);
     presence.set_state(exo_msgs::PROCESS_RUNNING);
     std::cout << fmt::format("exo-monitor: logging '{}' ({}) on {} -> {}; plant log writer {}\n",
@@ -199,7 +210,7 @@ int main(int argc, char** argv) {
 
     return exo::run_monitor({core, presence, batch_box, logging_stopped, estop ? &*estop : nullptr, plant, folder,
                              participant.domain_id(), presence.reported_settings(),
-                             recorder ? &*recorder : nullptr, &status_box},
+                             recorder ? &*recorder : nullptr, &status_box, live_view ? &*live_view : nullptr},
                             std::cout, std::cerr);
   } catch (const exo::dds::DdsSetupError& e) {
     std::cerr << "exo-monitor: error: " << e.what() << "\n";

@@ -99,6 +99,7 @@ int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
     }
     if (run.hooks != nullptr) run.hooks->poll(run.peers);
     const auto now = std::chrono::steady_clock::now();
+    if (run.live != nullptr) run.live->poll(now, run.peers, core.state());
     report_recording_error(run, recording_error_reported, err);
     if (now >= next_clock_update) {
       update_clocks(run);
@@ -116,6 +117,7 @@ int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
   const auto status_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
   while (!logging_stopped && !core.state().interrupted && std::chrono::steady_clock::now() < status_deadline &&
          !MonitorCore::peers_final(run.peers)) {
+    if (run.live != nullptr) run.live->poll(std::chrono::steady_clock::now(), run.peers, core.state());
     if (rt::wait_for_stop(std::chrono::milliseconds(10))) break;
   }
   const bool plant_lost = core.state().end == RunEnd::plant_lost;
@@ -152,6 +154,10 @@ int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
     report_recording_error(run, recording_error_reported, err);
   }
   const RunResults results = core.finish(peers, run.domain_id, run.realtime_settings);
+  if (run.live != nullptr) {
+    run.live->flush(core.state());
+    out << "exo-monitor: live view: " << run.live->describe() << "\n";
+  }
   const bool io_failed = logging_stopped || recording_failed || !results.errors.empty() ||
                          (run.hooks != nullptr && run.hooks->failed());
   run.peers.report_state(io_failed || plant_lost ? exo_msgs::PROCESS_FAILED : exo_msgs::PROCESS_FINISHED);

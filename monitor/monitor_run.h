@@ -15,6 +15,7 @@
 #include "exo_msgs/exo.h"
 #include "monitor_core.h"
 #include "process_support/transport.h"
+#include "live_view.h"
 #include "run_recorder.h"
 
 namespace exo {
@@ -60,6 +61,7 @@ struct MonitorRun {
   std::string realtime_settings;
   RunRecorder* recorder = nullptr;              ///< null: no run.mcap
   Mailbox<ReceivedStatus>* statuses = nullptr;  ///< what the status tap queued, for the recorder
+  LiveView* live = nullptr;                     ///< null: no live view (and no derived channels)
 };
 
 /// Runs until the run ends (the plant's end, its loss, a stop signal or a failed write), writes the

@@ -15,8 +15,8 @@ namespace exo {
 
 class PeerSnapshot final : public PeerDirectory {
  public:
-  /// The roles a snapshot holds, in this order.
-  static constexpr std::array<std::string_view, 3> roles{"plant", "observer", "controller"};
+  /// The roles a snapshot holds, in this order (the summary reads the first three).
+  static constexpr std::array<std::string_view, 4> roles{"plant", "observer", "controller", "monitor"};
 
   PeerSnapshot() = default;
   /// The newest status of each role in `peers` and its spoofed count, as they stand.
