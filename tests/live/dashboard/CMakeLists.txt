@@ -11,3 +11,12 @@ add_test(NAME live.dashboard_fixture
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fixture_test.sh $<TARGET_FILE:exo-dashboard-fixture>
                  ${CMAKE_BINARY_DIR}/share/exo/dashboard ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(live.dashboard_fixture PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 180)
+
+if(TARGET exo-plant)
+  # The same page on a real real-time run served by exo-monitor --live; screenshot dashboard_run.png.
+  add_test(NAME live.dashboard_run
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_dashboard_run.sh $<TARGET_FILE_DIR:exo-plant> ${PROJECT_SOURCE_DIR}
+                   140 ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(live.dashboard_run PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 180
+    RESOURCE_LOCK exo_distributed_cpu)
+endif()

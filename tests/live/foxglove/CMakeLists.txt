@@ -16,3 +16,11 @@ if(TARGET exo::live_channels)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_client.sh $<TARGET_FILE:exo-live-channels-fixture> channels_client.mjs)
   set_tests_properties(live.foxglove_channels_reference_client PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
+
+if(TARGET exo-plant)
+  # A real real-time run with exo-monitor --live: the reference client's messages equal series.csv.
+  add_test(NAME live.foxglove_live_run
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_live_run.sh $<TARGET_FILE_DIR:exo-plant> ${PROJECT_SOURCE_DIR} 120)
+  set_tests_properties(live.foxglove_live_run PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 120
+    RESOURCE_LOCK exo_distributed_cpu)
+endif()
