@@ -41,6 +41,9 @@ std::unique_ptr<live::LiveServer> start_live_server(const LiveOptions& options, 
   server_options.max_rate_hz = options.max_rate_hz;
   // Room for several hundred ms of messages if the server's thread is starved (12 per record at 1 kHz).
   server_options.intake_capacity_samples = 16384;
+  // A client that stops reading shows up in the server's bounded, counted queue within about half
+  // a second (the channels at 60/s are ~160 kB/s a client), not in megabytes of kernel buffer.
+  server_options.socket_send_buffer_bytes = 64 * 1024;
   std::error_code error;
   const std::filesystem::path root = dashboard_folder(options);
   if (std::filesystem::is_regular_file(root / "index.html", error)) {

@@ -7,7 +7,13 @@
 # host, and with the plant in one network namespace and the observer, controller and monitor in
 # another, joined by veth pairs on a bridge (tests/integration/multihost/netns_lib.sh; MTU 1500,
 # EXO_MULTIHOST_MTU overrides), so every hop crosses the "network"; printed side by side as ratios.
-# Usage: scripts/benchmark.sh [--untuned] [--duration S] [--veth]   (builds first; ~2 minutes, +25 s with --veth)
+# With --live also what watching and recording cost: 1 kHz real time with exo-monitor --live and
+# two Foxglove clients (the npm reference client, tests/live/foxglove) subscribed to every channel
+# against the same run without the live server, twice each, alternating; and exo-monitor's writers
+# on the lockstep run's samples: series.csv against run.mcap (none, zstd, lz4), records/s, MB/s,
+# sizes (exo-recording-benchmark).
+# Usage: scripts/benchmark.sh [--untuned] [--duration S] [--veth] [--live]
+#   (builds first; ~2 minutes, +25 s with --veth, +45 s with --live)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rt_flags=(--fifo-priority 80 --cpus 0 --lock-memory)
@@ -16,17 +22,23 @@ floor_flags=(--fifo-priority 80 --cpus 0 --lock-memory)
 label="tuned (plant, observer, controller at SCHED_FIFO 80 on CPU 0 with mlockall; monitor on CPU 1)"
 duration=10
 veth=0
+live=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --untuned) rt_flags=(); monitor_flags=(); floor_flags=(); label="untuned (default scheduling)"; shift ;;
     --duration) duration=$2; shift 2 ;;
     --veth) veth=1; shift ;;
-    *) echo "usage: $0 [--untuned] [--duration S] [--veth]" >&2; exit 2 ;;
+    --live) live=1; shift ;;
+    *) echo "usage: $0 [--untuned] [--duration S] [--veth] [--live]" >&2; exit 2 ;;
   esac
 done
 if [ "$veth" -eq 1 ]; then
   [ "$(id -u)" -eq 0 ] || { echo "$0: --veth makes network namespaces: it needs root" >&2; exit 2; }
   command -v ip > /dev/null || { echo "$0: --veth needs ip (iproute2)" >&2; exit 2; }
+fi
+if [ "$live" -eq 1 ] && [ ! -d tests/live/foxglove/node_modules ]; then
+  echo "$0: --live needs the npm reference client in tests/live/foxglove (scripts/setup.sh installs it)" >&2
+  exit 2
 fi
 scripts/setup.sh > /dev/null
 bin=${EXO_BUILD_DIR:-build/release}/bin
@@ -43,6 +55,7 @@ domain=$((150 + $$ % 50))
 plant_in=()  # command prefixes: where the plant and its peers run (a network namespace with --veth)
 peers_in=()
 transport=()
+monitor_extra=()  # --live: the monitor's live server
 if [ "$veth" -eq 1 ]; then
   WORK=$out  # netns_lib.sh writes ip's errors there
   source tests/integration/multihost/netns_lib.sh
@@ -62,8 +75,20 @@ run_system() {  # <scenario> <mode> <run folder>   (plant_in, peers_in, transpor
   local args=("$1" --domain "$domain" --mode "$2" "${transport[@]}")
   "${peers_in[@]}" "$bin/exo-observer" "${args[@]}" "${rt_flags[@]}" > "$out/observer.log" 2>&1 &
   "${peers_in[@]}" "$bin/exo-controller" "${args[@]}" "${rt_flags[@]}" > "$out/controller.log" 2>&1 &
-  "${peers_in[@]}" "$bin/exo-monitor" "${args[@]}" "${monitor_flags[@]}" -o "$3" > "$out/monitor.log" 2>&1 &
+  "${peers_in[@]}" "$bin/exo-monitor" "${args[@]}" "${monitor_flags[@]}" ${monitor_extra[@]+"${monitor_extra[@]}"} \
+    -o "$3" > "$out/monitor.log" 2>&1 &
   local monitor=$!
+  if [ ${#monitor_extra[@]} -gt 0 ]; then  # two Foxglove clients on every channel, for the whole run
+    local port="" i
+    for ((i = 0; i < 200 && -z "$port"; ++i)); do
+      sleep 0.05
+      port=$(sed -n 's|.*live view on http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$out/monitor.log" | head -1)
+    done
+    [ -n "$port" ] || { echo "$0: the monitor did not start its live server" >&2; exit 1; }
+    for i in 1 2; do
+      node tests/live/foxglove/run_client.mjs watch "$port" "$((duration + 2))" > "$out/client-$i-$(basename "$3").log" 2>&1 &
+    done
+  fi
   # In the background, so that a signal's trap (and the clean-up on exit) need not wait for the run.
   "${plant_in[@]}" "$bin/exo-plant" "${args[@]}" "${rt_flags[@]}" > "$out/plant.log" 2>&1 &
   wait $!
@@ -102,6 +127,15 @@ if [ "$veth" -eq 1 ]; then
     paste -sd' ' > "$out/veth-packets"
   netns_teardown
   plant_in=() peers_in=() transport=()
+fi
+
+if [ "$live" -eq 1 ]; then
+  for round in 1 2; do
+    run_system "$out/bench-1000.yaml" realtime "$out/live-off-$round"
+    monitor_extra=(--live 127.0.0.1:0)
+    run_system "$out/bench-1000.yaml" realtime "$out/live-on-$round"
+    monitor_extra=()
+  done
 fi
 
 python3 - "$out" "$start" "$end" "$veth" "${MTU:-}" <<'PY'
@@ -156,3 +190,26 @@ print(f"  ratio system / floor {run_rate / floor_rate:.2f}; exo-sim (one process
 print(json.dumps({"benchmark": "exo_system", "lockstep_samples_per_s": run_rate, "lockstep_wall_samples_per_s": wall_rate,
                   "floor_back_to_back_samples_per_s": floor_rate, "sim_samples_per_s": sim_rate, **veth_figures}))
 PY
+
+if [ "$live" -eq 1 ]; then
+  python3 - "$out" <<'PY'
+import glob, json, sys
+out = sys.argv[1]
+print(f"\n1 kHz real time, live server off vs on with 2 Foxglove clients on every channel (alternating):")
+print(f"{'':<34}{'p50 µs':>9}{'p99':>9}{'max':>10}{'missed':>10}{'lost':>7}")
+figures = {}
+for state in ("off", "on"):
+    for round_ in (1, 2):
+        s = json.load(open(f"{out}/live-{state}-{round_}/summary.json"))
+        l = s["latency"]["loop_round_trip"]
+        figures.setdefault(state, []).append((l["p50_us"], l["p99_us"]))
+        print(f"{f'  live {state}, run {round_}':<34}{l['p50_us']:>9.1f}{l['p99_us']:>9.1f}{l['max_us']:>10.1f}"
+              f"{s['plant']['deadline_miss_percent']:>9.2f}%{s['monitor']['lost_samples']:>7}")
+mean = lambda state, i: sum(f[i] for f in figures[state]) / len(figures[state])
+print(f"{'  ratio on / off (means)':<34}{mean('on', 0) / mean('off', 0):>9.2f}{mean('on', 1) / mean('off', 1):>9.2f}")
+for log in sorted(glob.glob(f"{out}/client-*-live-on-*.log")):
+    print("  client:", open(log).read().strip())
+PY
+  echo
+  "$bin/exo-recording-benchmark" "$out/lockstep/run.mcap"
+fi

@@ -95,3 +95,6 @@ target_link_libraries(exo-intruder PRIVATE exo::dds_transport CLI11::CLI11 exo::
 # run.mcap and exo-monitor --replay: three short runs (lockstep, real time, mcap only), ~25 s.
 exo_distributed_test(recording_replay 150
   ${dist_dir}/recording_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 60)
+# A stalled live-view client against a run without one: two 14 s real-time runs, ~35 s.
+exo_distributed_test(live_stalled_client 120
+  ${dist_dir}/live_stall_test.sh ${dist_bin} ${PROJECT_SOURCE_DIR} 160)

@@ -3,6 +3,7 @@
 //        subprotocol (foxglove.websocket.v1, then foxglove.sdk.v1), each subscribing to every
 //        channel in both encodings for 2 s, decoding CDR with the advertised ros2msg schema
 //        (@foxglove/rosmsg2-serialization, as Foxglove Studio does) and JSON with JSON.parse.
+//   node run_client.mjs watch PORT SECONDS  one session on every channel (a benchmark's load).
 //   node run_client.mjs check RUN_FOLDER OUT.json  after the run: every per-sample message equals
 //        the same run's series.csv at its k (to the bit; null = nan), each encoding the same
 //        values, every channel arrived decimated (at most 60 messages/s, fewer than the records),
@@ -19,7 +20,7 @@ const SUBPROTOCOLS = ["foxglove.websocket.v1", "foxglove.sdk.v1"];
 const SESSION_S = 2.0;
 const MAX_RATE_HZ = 60;
 
-function session(port, subprotocol) {
+function session(port, subprotocol, seconds = SESSION_S) {
   return new Promise((resolve, reject) => {
     const ws = new WebSocket(`ws://127.0.0.1:${port}`, [subprotocol]);
     const client = new FoxgloveClient({ ws });
@@ -30,7 +31,7 @@ function session(port, subprotocol) {
       negotiated = ws.protocol;
       setTimeout(() => {
         ws.close();
-      }, SESSION_S * 1000);
+      }, seconds * 1000);
     });
     ws.on("close", () => resolve({ subprotocol, negotiated, messages }));
     client.on("error", reject);
@@ -123,7 +124,11 @@ async function check(folder, outPath) {
 }
 
 const [command, a, b] = process.argv.slice(2);
-if (command === "record") {
+if (command === "watch") {
+  // One client on every channel for b seconds (a benchmark's load): how much it received.
+  const s = await session(Number(a), SUBPROTOCOLS[0], Number(b));
+  console.log(`${s.messages.length} messages in ${b} s on ${new Set(s.messages.map((m) => m.topic)).size} topics`);
+} else if (command === "record") {
   const sessions = [];
   for (const p of SUBPROTOCOLS) sessions.push(await session(Number(a), p));
   await writeFile(b, JSON.stringify(sessions));
