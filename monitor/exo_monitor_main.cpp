@@ -68,6 +68,23 @@ int main(int argc, char** argv) {
   app.add_option("--replay", replay,
                  "recompute a run folder (series.csv, summary.json) offline from a recorded run.mcap; -o names the "
                  "folder (default: replay/ beside the file)");
+  bool serve = false;
+  app.add_flag("--serve", serve,
+               "with --replay: play the recording to the live view (--live, default 127.0.0.1:8765) and keep serving "
+               "it after the end until Ctrl-C");
+  std::string speed = "1";
+  app.add_option("--speed", speed, "with --replay --serve: the playback's pace, a factor of the run's (1: its own) or max")
+      ->check([](const std::string& text) {
+        if (text == "max") return std::string();
+        try {
+          std::size_t used = 0;
+          const double v = std::stod(text, &used);
+          if (used == text.size() && v > 0.0 && v <= 1000.0) return std::string();
+        } catch (const std::exception&) {
+        }
+        return "'" + text + "' is not a factor in (0, 1000] or max";
+      })
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -79,9 +96,28 @@ int main(int argc, char** argv) {
     std::cerr << "exo-monitor: error: scenario is required (or --replay run.mcap)\n";
     return exo::exit_codes::bad_input;
   }
+  if (replay.empty() && (serve || !app.get_option("--speed")->empty())) {
+    std::cerr << "exo-monitor: error: --serve and --speed go with --replay\n";
+    return exo::exit_codes::bad_input;
+  }
+  if (!replay.empty() && !serve && !live_options.endpoint.empty()) {
+    std::cerr << "exo-monitor: error: --live with --replay serves the replay only with --serve\n";
+    return exo::exit_codes::bad_input;
+  }
   if (!replay.empty()) {
     exo::rt::install_stop_signal_handlers();
-    return exo::replay_recording({replay, output}, std::cout, std::cerr);
+    std::unique_ptr<exo::live::LiveServer> server;
+    if (serve) {
+      if (live_options.endpoint.empty()) live_options.endpoint = "127.0.0.1:8765";
+      try {
+        server = exo::start_live_server(live_options, std::cout, std::cerr);
+      } catch (const std::exception& e) {
+        std::cerr << "exo-monitor: error: " << e.what() << "\n";
+        return exo::exit_codes::io_error;
+      }
+    }
+    return exo::replay_recording({replay, output, server.get(), speed == "max" ? 0.0 : std::stod(speed)}, std::cout,
+                                 std::cerr);
   }
   const auto mcap_compression = *exo::mcap::compression_from_name(compression == "none" ? "" : compression);
   if (!exo::mcap::compression_available(mcap_compression)) {

@@ -1,6 +1,7 @@
 #include "monitor_replay.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <map>
 #include <optional>
@@ -13,6 +14,7 @@
 #include "cdr_codec.h"
 #include "dds_transport/topics.h"
 #include "mcap/mcap_reader.h"
+#include "live_view.h"
 #include "monitor_core.h"
 #include "peer_snapshot.h"
 #include "process_support/exit_codes.h"
@@ -49,7 +51,10 @@ nlohmann::json json_of(std::span<const std::byte> data, const std::string& what)
   }
 }
 
-enum class Kind { other, run, batch, clocks, peer_view, run_end };
+enum class Kind { other, run, batch, status, clocks, peer_view, run_end };
+
+/// Stopped by SIGINT/SIGTERM during the playback.
+struct Interrupted {};
 
 /// The replay as it reads the recording's messages in order.
 struct Replay {
@@ -67,6 +72,23 @@ struct Replay {
   PeerSnapshot peers;
   std::optional<nlohmann::json> end;
   std::uint64_t batches = 0;
+  // --serve: the live view, the statuses as they were received, the playback clock.
+  std::optional<LiveView> live;
+  PeerSnapshot live_peers;
+  std::optional<std::chrono::steady_clock::time_point> playback_start;
+
+  /// Waits until the batch starting at run time t_s is due at options.speed.
+  void pace(double t_s) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!playback_start) playback_start = now - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                    std::chrono::duration<double>(t_s / options.speed));
+    const auto due = *playback_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                           std::chrono::duration<double>(t_s / options.speed));
+    if (due > now && rt::wait_for_stop(std::chrono::duration_cast<std::chrono::nanoseconds>(due - now))) {
+      throw Interrupted{};
+    }
+    if (rt::stop_requested()) throw Interrupted{};
+  }
 
   void on_run(const nlohmann::json& run) {
     if (core) throw BadRecording(file + ": a second " + recording_topic::run + " message");
@@ -87,6 +109,10 @@ struct Replay {
     }
     core.emplace(*scenario, settings, folder, counters);
     core->accept_from(*plant);
+    if (options.serve != nullptr) {
+      live.emplace(options.serve, nullptr, scenario->sample_period_s(), scenario->sample_count());
+      core->set_record_listener(&*live);
+    }
   }
 
   void on_message(const mcap::MessageView& m) {
@@ -102,8 +128,17 @@ struct Replay {
     switch (kind->second) {
       case Kind::batch: {
         const auto batch = cdr_decode<exo_msgs::SampleLogBatch>(m.data, what);
+        if (live && options.speed > 0.0 && !batch.samples().empty()) pace(batch.samples().front().truth().t_s());
         (void)core->on_batch(batch, writers.at(m.channel_id));
+        if (live) live->poll(std::chrono::steady_clock::now(), live_peers, core->state());
         ++batches;
+        break;
+      }
+      case Kind::status: {
+        if (!live) break;
+        const auto status = cdr_decode<exo_msgs::ProcessStatus>(m.data, what);
+        const auto& name = status.process_name();
+        (void)live_peers.set(std::string(name.data(), strnlen(name.data(), name.size())), status);
         break;
       }
       case Kind::clocks: {
@@ -154,6 +189,7 @@ int replay_recording(const ReplayOptions& options, std::ostream& out, std::ostre
       if (channel.topic == recording_topic::clocks) kind = Kind::clocks;
       if (channel.topic == recording_topic::peer_view) kind = Kind::peer_view;
       if (channel.topic == recording_topic::run_end) kind = Kind::run_end;
+      if (channel.topic == dds::topic::process_status) kind = Kind::status;
       if (channel.topic == dds::topic::sample_log) {
         const auto guid = channel.metadata.find("writer_guid");
         const auto writer = guid == channel.metadata.end() ? std::nullopt : parse_sample_source(guid->second);
@@ -179,6 +215,9 @@ int replay_recording(const ReplayOptions& options, std::ostream& out, std::ostre
                               : std::optional<std::uint64_t>(end.at("tail_counted_to").get<std::uint64_t>()),
                           end.at("plant_silence_ns").get<std::int64_t>());
     replay.peers.set_spoofed(end.at("spoofed_statuses").get<std::uint64_t>());
+  } catch (const Interrupted&) {
+    err << "exo-monitor: replay stopped after " << replay.batches << " batches\n";
+    return exit_codes::interrupted;
   } catch (const BadRecording& e) {
     err << "exo-monitor: error: " << e.what() << "\n";
     return exit_codes::bad_input;
@@ -201,6 +240,15 @@ int replay_recording(const ReplayOptions& options, std::ostream& out, std::ostre
   out << fmt::format("exo-monitor: replayed {} batches of {} -> {}\n", replay.batches, replay.file,
                      (replay.folder / "summary.json").string())
       << std::flush;
+  if (replay.live) {
+    // The end stays on the page: the final statuses and counts keep coming until the user stops.
+    replay.live->flush(replay.core->state());
+    out << "exo-monitor: the replay has ended; still serving it (Ctrl-C to stop)\n" << std::flush;
+    while (!rt::wait_for_stop(std::chrono::milliseconds(50))) {
+      replay.live->poll(std::chrono::steady_clock::now(), replay.live_peers, replay.core->state());
+    }
+    out << "exo-monitor: live view: " << replay.live->describe() << "\n";
+  }
   return results.errors.empty() ? exit_codes::finished : exit_codes::io_error;
 }
 

@@ -8,16 +8,23 @@
 #include <filesystem>
 #include <ostream>
 
+#include "live_server/live_server.h"
+
 namespace exo {
 
 struct ReplayOptions {
   std::filesystem::path recording;  ///< run.mcap
   std::filesystem::path output;     ///< the run folder to write; empty: replay/ beside the recording
+  /// --serve: the live view plays the run to this (started) server, as the live monitor would,
+  /// and keeps serving after the end until SIGINT/SIGTERM. Null: no live view. Not owned.
+  live::LiveServer* serve = nullptr;
+  double speed = 1.0;  ///< with serve: 1 = the run's own pace, 2 = twice as fast, 0 = as fast as possible
 };
 
-/// Replays and writes the folder; returns the process's exit code: finished, bad_input (not a
-/// readable exo recording: the message names the file and what is wrong), io_error (the folder
-/// could not be written).
+/// Replays and writes the folder; returns the process's exit code: finished (also when stopped
+/// while serving after the end), bad_input (not a readable exo recording: the message names the
+/// file and what is wrong), io_error (the folder could not be written), interrupted (stopped
+/// during the playback).
 int replay_recording(const ReplayOptions& options, std::ostream& out, std::ostream& err);
 
 }  // namespace exo

@@ -80,9 +80,10 @@ run_system() {  # <scenario> <mode> <run folder>   (plant_in, peers_in, transpor
   local monitor=$!
   if [ ${#monitor_extra[@]} -gt 0 ]; then  # two Foxglove clients on every channel, for the whole run
     local port="" i
-    for ((i = 0; i < 200 && -z "$port"; ++i)); do
+    for ((i = 0; i < 200; ++i)); do
       sleep 0.05
       port=$(sed -n 's|.*live view on http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$out/monitor.log" | head -1)
+      [ -z "$port" ] || break
     done
     [ -n "$port" ] || { echo "$0: the monitor did not start its live server" >&2; exit 1; }
     for i in 1 2; do

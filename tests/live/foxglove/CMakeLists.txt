@@ -24,3 +24,11 @@ if(TARGET exo-plant)
   set_tests_properties(live.foxglove_live_run PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 120
     RESOURCE_LOCK exo_distributed_cpu)
 endif()
+
+if(TARGET exo-plant)
+  # exo-monitor --replay run.mcap --serve at 1x and at max speed, against the reference client.
+  add_test(NAME live.foxglove_replay_serve
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_replay_serve.sh $<TARGET_FILE_DIR:exo-plant> ${PROJECT_SOURCE_DIR} 120)
+  set_tests_properties(live.foxglove_replay_serve PROPERTIES LABELS live SKIP_RETURN_CODE 77 TIMEOUT 120
+    RESOURCE_LOCK exo_distributed_cpu)
+endif()
