@@ -56,8 +56,9 @@ install(TARGETS ${exo_programs} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES idl/qos_profiles.xml idl/exo.idl DESTINATION ${CMAKE_INSTALL_DATADIR}/exo)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/exo/scenarios FILES_MATCHING PATTERN "*.yaml")
 install(FILES launch/local.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/exo/launch)
+install(FILES monitor/layouts/exo-foxglove-layout.json DESTINATION ${CMAKE_INSTALL_DATADIR}/exo/layouts)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
-install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTERN "*.md")
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTERN "*.md" PATTERN "*.png")
 
 # `cpack -G DEB` in the build folder: exo_<version>_amd64.deb, its dependencies read from the
 # programs' shared libraries (dpkg-shlibdeps), so `apt-get install ./exo_*.deb` sets up a host.

@@ -3,18 +3,21 @@
 # (exo-plant, exo-observer, exo-controller, exo-monitor under exo-launch) on a scenario, in real
 # time at the scenario's rate, and end with the monitor's summary.
 # Usage: scripts/run.sh [SCENARIO.yaml] [--mode lockstep|realtime] [--domain N] [--security KEYSTORE]
+#                      [--live ADDRESS:PORT]   (the live view: a dashboard and Foxglove WebSocket there)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scenario=scenarios/nominal.yaml
 mode=realtime
 domain=${EXO_DOMAIN_ID:-0}
 security=""
+live=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --mode) mode=$2; shift 2 ;;
     --domain) domain=$2; shift 2 ;;
     --security) security=$(realpath "$2"); shift 2 ;;
-    -h|--help) sed -n '2,5p' "$0"; exit 0 ;;
+    --live) live=$2; shift 2 ;;
+    -h|--help) sed -n '2,6p' "$0"; exit 0 ;;
     -*) echo "scripts/run.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     *) scenario=$1; shift ;;
   esac
@@ -25,9 +28,9 @@ bin=${EXO_BUILD_DIR:-build/release}/bin
 name=$(basename "$scenario" .yaml)
 run_folder="runs/${name}-${mode}-$(date +%Y%m%d-%H%M%S)"
 "$bin/exo-launch" launch/local.yaml --set scenario="$(realpath "$scenario")" --set mode="$mode" \
-  --set domain_id="$domain" --set run_folder="$(realpath -m "$run_folder")" --set security="$security"
+  --set domain_id="$domain" --set run_folder="$(realpath -m "$run_folder")" --set security="$security" --set live="$live"
 echo
-echo "Run folder: $run_folder (series.csv, summary.json, chattering_spectrum.csv, chattering_hf.csv, scenario.yaml)"
+echo "Run folder: $run_folder (series.csv, run.mcap, summary.json, chattering_spectrum.csv, chattering_hf.csv, scenario.yaml)"
 python3 - "$run_folder/summary.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))

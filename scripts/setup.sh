@@ -21,6 +21,10 @@ packages=(
   chromium   # the dashboard's browser test (tests/live/dashboard): headless /usr/bin/chromium
 )
 
+# Node.js and npm (the dashboard's chart library, the live tests' reference clients from the npm
+# registry): Debian's, unless the machine has its own Node.js already (its npm comes with it).
+if ! command -v npm > /dev/null; then packages+=(nodejs npm); fi
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
@@ -42,7 +46,8 @@ fi
 for folder in tests/live/*/ monitor/dashboard/; do
   folder=${folder%/}
   [ -f "$folder/package-lock.json" ] || continue
-  [ -d "$folder/node_modules" ] && continue
+  # Installed, and not older than its lock file (npm ci writes node_modules/.package-lock.json).
+  [ "$folder/node_modules/.package-lock.json" -nt "$folder/package-lock.json" ] && continue
   if ! command -v npm > /dev/null; then
     echo "exo setup: npm is not installed: the tests of $folder will be skipped"
     continue

@@ -21,7 +21,8 @@ dpkg-deb -c "$deb" | awk '{print $6}' | sed 's|^\./||' > "$WORK/contents.txt"
 for f in usr/bin/exo-sim usr/bin/exo-plant usr/bin/exo-observer usr/bin/exo-controller usr/bin/exo-monitor \
          usr/bin/exo-launch usr/bin/exo-estop usr/bin/exo-doctor usr/bin/exo-security usr/share/exo/qos_profiles.xml usr/share/exo/exo.idl \
          usr/share/exo/scenarios/nominal.yaml usr/share/exo/launch/local.yaml usr/share/doc/exo/README.md \
-         usr/share/doc/exo/safety.md; do
+         usr/share/doc/exo/safety.md usr/share/doc/exo/recording.md usr/share/doc/exo/images/dashboard.png \
+         usr/share/exo/layouts/exo-foxglove-layout.json usr/share/exo/dashboard/index.html; do
   grep -qx "$f" "$WORK/contents.txt" || fail "the package has no $f"
 done
 for f in "$SRC"/scenarios/*.yaml; do
@@ -60,11 +61,15 @@ cp "$WORK/qos.good" "$ishare/qos_profiles.xml"
 
 "$ibin/exo-sim" "$WORK/short.yaml" -o "$WORK/sim" -q > "$WORK/sim.log" 2>&1 || fail "installed exo-sim failed"
 "$ibin/exo-launch" "$ishare/launch/local.yaml" --set scenario="$WORK/short.yaml" --set mode=lockstep \
-  --set domain_id="$d" --set run_folder="$WORK/run" > "$WORK/launch.log" 2>&1 &
+  --set domain_id="$d" --set run_folder="$WORK/run" --set live=127.0.0.1:0 > "$WORK/launch.log" 2>&1 &
 PID[launch]=$!
 wait_exit launch 120
 [ "${RC[launch]}" -eq 0 ] || fail "installed exo-launch exited ${RC[launch]}: $(tail -5 "$WORK/launch.log")"
 grep -h "exo-monitor: .*samples logged" "$WORK/launch.log"
 same_as_sim "$WORK/sim" "$WORK/run"
+# The installed monitor serves the installed dashboard (share/exo/dashboard beside its bin folder).
+grep -q "live view on http://127.0.0.1:" "$WORK/launch.log" || fail "the installed monitor did not start its live view"
+! grep -q "no dashboard at" "$WORK/launch.log" || fail "the installed monitor did not find the installed dashboard: $(grep 'no dashboard' "$WORK/launch.log")"
+[ -s "$WORK/run/run.mcap" ] || fail "the installed monitor wrote no run.mcap"
 check_shm 1  # exo-launch removes what its processes leave
 echo "package: $(basename "$deb") installs a working system (lockstep equal to exo-sim)"
