@@ -153,8 +153,10 @@
   const histogramChart = new uPlot({
     width: plotWidth(histogramElement),
     height: PLOT_HEIGHT,
-    scales: { x: { time: false }, y: { range: (u, min, max) => [0, Math.max(1, max) * 1.05] } },
-    axes: [axisStyle("round trip, bin upper edge (µs)", 40), axisStyle("records (count)", 64)],
+    // A log axis: the bins crowd below a few hundred µs and the tail reaches milliseconds.
+    scales: { x: { time: false, distr: 3, log: 10 }, y: { range: (u, min, max) => [0, Math.max(1, max) * 1.05] } },
+    axes: [{ ...axisStyle("round trip, bin upper edge (µs, log scale)", 40), space: 60 },
+           axisStyle("records (count)", 64)],
     cursor: { drag: { x: false, y: false } },
     legend: { live: false },
     series: [
