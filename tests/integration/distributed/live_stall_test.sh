@@ -8,6 +8,7 @@
 # Usage: live_stall_test.sh <bin-dir> <source-dir> <domain-offset>
 BIN=$1 SRC=$2
 source "$(dirname "$0")/lib.sh"
+source "$SRC/tests/live/live_lib.sh"
 claim_domain "$3"
 scenario="$HERE/nominal-14s.yaml"
 use_fifo 80
@@ -17,8 +18,7 @@ MONITOR_OPTS=(--live 127.0.0.1:0)
 run() {
   local tag=$1 port
   start_set "$tag" "$scenario" "$d" realtime 0 monitor
-  wait_for_line "$WORK/$tag-monitor.log" "live view on http://127.0.0.1:" 20
-  port=$(sed -n 's|.*live view on http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$WORK/$tag-monitor.log" | head -1)
+  port=$(live_port "$WORK/$tag-monitor.log")
   start_set "$tag" "$scenario" "$d" realtime 0 controller observer plant
   wait_for_line "$WORK/$tag-plant.log" "exo-plant: running" 20
   if [ "${2:-}" = stall ]; then

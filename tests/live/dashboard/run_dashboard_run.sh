@@ -7,23 +7,21 @@
 BIN=$1 SRC=$2
 here="$(cd "$(dirname "$0")" && pwd)"
 artefacts=$4
-if ! command -v node > /dev/null || [ ! -x /usr/bin/chromium ] || [ ! -d "$here/node_modules/playwright-core" ]; then
-  echo "SKIP: node, /usr/bin/chromium and tests/live/dashboard/node_modules are needed (scripts/setup.sh)"
-  exit 77
-fi
+source "$SRC/tests/integration/distributed/lib.sh"
+source "$here/../live_lib.sh"
+need_node_packages "$here" playwright-core
+if [ ! -x /usr/bin/chromium ]; then echo "SKIP: /usr/bin/chromium is needed (scripts/setup.sh installs Debian's)"; exit 77; fi
 if [ ! -f "$BIN/../share/exo/dashboard/uPlot.iife.min.js" ]; then
   echo "SKIP: the dashboard is staged without uPlot (npm ci in monitor/dashboard: scripts/setup.sh)"
   exit 77
 fi
-source "$SRC/tests/integration/distributed/lib.sh"
 claim_domain "$3"
 mkdir -p "$artefacts"
 scenario="$SRC/tests/integration/distributed/nominal-10s.yaml"
 
 MONITOR_OPTS=(--live 127.0.0.1:0)
 start_set db "$scenario" "$d" realtime 0 monitor
-wait_for_line "$WORK/db-monitor.log" "live view on http://127.0.0.1:" 20
-url=$(grep -o 'http://127.0.0.1:[0-9]*/' "$WORK/db-monitor.log" | head -1)
+url="http://127.0.0.1:$(live_port "$WORK/db-monitor.log")/"
 start_set db "$scenario" "$d" realtime 0 controller observer plant
 wait_for_line "$WORK/db-plant.log" "exo-plant: running" 20
 "$here/run_dashboard_check.sh" "$url" "$artefacts/dashboard_run.png" 5 || fail "the dashboard check failed on the live run"

@@ -5,19 +5,15 @@
 # Usage: tests/live/foxglove/run_live_run.sh <bin-dir> <source-dir> <domain-offset>
 BIN=$1 SRC=$2
 here="$(cd "$(dirname "$0")" && pwd)"
-if ! command -v node > /dev/null; then echo "SKIP: node is needed (scripts/setup.sh)"; exit 77; fi
-if [ ! -f "$here/node_modules/@foxglove/ws-protocol/package.json" ]; then
-  echo "SKIP: @foxglove/ws-protocol is not installed in tests/live/foxglove (scripts/setup.sh runs npm ci there)"
-  exit 77
-fi
 source "$SRC/tests/integration/distributed/lib.sh"
+source "$here/../live_lib.sh"
+need_node_packages "$here" @foxglove/ws-protocol @foxglove/rosmsg @foxglove/rosmsg2-serialization ws
 claim_domain "$3"
 scenario="$SRC/tests/integration/distributed/nominal-6s.yaml"
 
 MONITOR_OPTS=(--live 127.0.0.1:0)
 start_set lv "$scenario" "$d" realtime 0 monitor
-wait_for_line "$WORK/lv-monitor.log" "live view on http://127.0.0.1:" 20
-port=$(sed -n 's|.*live view on http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$WORK/lv-monitor.log" | head -1)
+port=$(live_port "$WORK/lv-monitor.log")
 start_set lv "$scenario" "$d" realtime 0 controller observer plant
 wait_for_line "$WORK/lv-plant.log" "exo-plant: running" 20
 node "$here/run_client.mjs" record "$port" "$WORK/sessions.json" || fail "the client could not record the live run"

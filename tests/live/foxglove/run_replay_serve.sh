@@ -7,12 +7,9 @@
 # Usage: tests/live/foxglove/run_replay_serve.sh <bin-dir> <source-dir> <domain-offset>
 BIN=$1 SRC=$2
 here="$(cd "$(dirname "$0")" && pwd)"
-if ! command -v node > /dev/null; then echo "SKIP: node is needed (scripts/setup.sh)"; exit 77; fi
-if [ ! -f "$here/node_modules/@foxglove/ws-protocol/package.json" ]; then
-  echo "SKIP: @foxglove/ws-protocol is not installed in tests/live/foxglove (scripts/setup.sh runs npm ci there)"
-  exit 77
-fi
 source "$SRC/tests/integration/distributed/lib.sh"
+source "$here/../live_lib.sh"
+need_node_packages "$here" @foxglove/ws-protocol @foxglove/rosmsg @foxglove/rosmsg2-serialization ws
 claim_domain "$3"
 scenario="$SRC/tests/integration/distributed/nominal-6s.yaml"
 
@@ -21,8 +18,7 @@ wait_set rs 60 0
 
 serve() {  # serve TAG SPEED: the replay in the background, its port in $port
   start "$1" exo-monitor --replay "$WORK/rs-run/run.mcap" -o "$WORK/$1-folder" --serve --live 127.0.0.1:0 --speed "$2"
-  wait_for_line "$WORK/$1.log" "live view on http://127.0.0.1:" 20
-  port=$(sed -n 's|.*live view on http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$WORK/$1.log" | head -1)
+  port=$(live_port "$WORK/$1.log")
 }
 stop_replay() {  # stop_replay TAG: SIGINT once the playback ended; exit 0 and the same run folder
   wait_for_line "$WORK/$1.log" "the replay has ended; still serving" 20

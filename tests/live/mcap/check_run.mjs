@@ -5,14 +5,17 @@
 // exo/sample_log batch of the accepted writer is decoded with the schema stored in the file
 // (omgidl, parsed by @foxglove/omgidl-parser, read by @foxglove/omgidl-serialization as Foxglove
 // does) and every record must equal series.csv's row of its k: truth, measurement, disturbance,
-// torque, surface and applied torque, to the bit. The statuses and the monitor's own channels must
-// decode too. Exit 0 if all holds, 1 with the mismatches printed, 2 on usage errors.
+// torque, surface and applied torque, to the bit. The live view's channels (CDR with ros2msg
+// schemas, read by @foxglove/rosmsg2-serialization as Foxglove does) must equal series.csv at
+// their k too. The statuses and the monitor's own channels must decode. Exit 0 if all holds, 1 with the mismatches printed, 2 on usage errors.
 import { open, readFile } from "node:fs/promises";
 import { McapIndexedReader } from "@mcap/core";
 import { FileHandleReadable } from "@mcap/nodejs";
 import { loadDecompressHandlers } from "@mcap/support";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
+import rosmsg from "@foxglove/rosmsg";
+import rosmsg2 from "@foxglove/rosmsg2-serialization";
 
 const [folder] = process.argv.slice(2);
 if (!folder) {
@@ -46,6 +49,9 @@ for (const [id, channel] of reader.channelsById) {
   const schema = reader.schemasById.get(channel.schemaId);
   if (schema && schema.encoding === "omgidl") {
     decoders.set(id, new MessageReader(schema.name, parseIDL(new TextDecoder().decode(schema.data))));
+  } else if (schema && schema.encoding === "ros2msg") {
+    const reader = new rosmsg2.MessageReader(rosmsg.parse(new TextDecoder().decode(schema.data), { ros2: true }));
+    decoders.set(id, { readMessage: (data) => reader.readMessage(data) });
   }
 }
 const logChannels = [...reader.channelsById.values()].filter((c) => c.topic === "exo/sample_log");
@@ -56,6 +62,15 @@ const same = (got, want, what) => {
   // NaN in the CSV (no command) equals NaN decoded; otherwise exact.
   if (!(Number.isNaN(want) ? Number.isNaN(got) : got === want)) check(false, `${what}: run.mcap ${got}, series.csv ${want}`);
 };
+// The live view's per-record channels in the file (their CDR field names): series.csv's column of each.
+const LIVE_COLUMNS = {
+  "/exo/tracking": { x1_ref_rad: "x1_ref_rad", x1_rad: "x1_rad", x3_ref_rad: "x3_ref_rad", x3_rad: "x3_rad",
+    e1_rad: (r) => r.x1_rad - r.x1_ref_rad, e3_rad: (r) => r.x3_rad - r.x3_ref_rad, t_s: "t_s" },
+  "/exo/disturbances": { d1_nm: "d1_Nm", d2_nm: "d2_Nm", d1_hat_nm: "cascade_d1_Nm", d2_hat_nm: "cascade_d2_Nm" },
+  "/exo/torques": { u1_nm: "u1_Nm", u2_nm: "u2_Nm", applied_u1_nm: "applied_u1_Nm", applied_u2_nm: "applied_u2_Nm" },
+  "/exo/surfaces": { s1_rad_s: "s1_rad_s", s2_rad_s: "s2_rad_s" },
+};
+let liveMessages = 0;
 let read = 0;
 let records = 0;
 const perChannel = new Map();
@@ -70,7 +85,23 @@ for await (const message of reader.readMessages()) {
     JSON.parse(new TextDecoder().decode(message.data));
     continue;
   }
-  const decoded = decoders.get(message.channelId).readMessage(message.data);
+  const decoder = decoders.get(message.channelId);
+  check(decoder !== undefined, `no decoder for channel ${channel.topic} (${channel.messageEncoding})`);
+  if (!decoder) continue;
+  const decoded = decoder.readMessage(message.data);
+  if (LIVE_COLUMNS[channel.topic]) {
+    liveMessages += 1;
+    const row = rows.get(Number(decoded.k));
+    if (!row) {
+      check(false, `${channel.topic} k=${decoded.k} is not in series.csv`);
+      continue;
+    }
+    for (const [field, column] of Object.entries(LIVE_COLUMNS[channel.topic])) {
+      const want = typeof column === "function" ? column(row) : row[column];
+      same(decoded[field], want, `${channel.topic} k=${decoded.k} ${field}`);
+    }
+    continue;
+  }
   if (channel.topic !== "exo/sample_log") continue;
   for (const r of decoded.samples) {
     records += 1;
@@ -110,8 +141,11 @@ for (const [id, count] of stats?.channelMessageCounts ?? []) {
   check((perChannel.get(id) ?? 0) === Number(count), `channel ${id}: statistics ${count}, read ${perChannel.get(id) ?? 0}`);
 }
 check(records === rows.size, `${records} records in run.mcap, ${rows.size} rows in series.csv`);
+check(liveMessages >= 4 * rows.size, `${liveMessages} messages of the live channels for ${rows.size} records`);
 const topics = new Set([...reader.channelsById.values()].map((c) => c.topic));
-for (const t of ["exo/process_status", "/exo/monitor/run", "/exo/monitor/clocks", "/exo/monitor/peer_view", "/exo/monitor/run_end"]) {
+for (const t of ["exo/process_status", "/exo/monitor/run", "/exo/monitor/clocks", "/exo/monitor/peer_view", "/exo/monitor/run_end",
+  "/exo/tracking", "/exo/estimates", "/exo/disturbances", "/exo/torques", "/exo/surfaces", "/exo/latency",
+  "/exo/loop_histogram", "/exo/monitor"]) {
   check(topics.has(t), `no ${t} channel`);
 }
 if (failures.length > 0) {
@@ -119,4 +153,4 @@ if (failures.length > 0) {
   process.exit(1);
 }
 console.log(`run.mcap: ${read} messages in ${reader.chunkIndexes.length} chunks (${[...topics].length} topics), ` +
-  `${records} records equal series.csv's ${rows.size} rows`);
+  `${records} records equal series.csv's ${rows.size} rows; ${liveMessages} live-channel messages equal it too`);

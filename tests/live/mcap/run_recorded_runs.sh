@@ -5,14 +5,10 @@
 # Exit 77 (skipped) only if node or the installed node_modules are missing.
 BIN=$1 SRC=$2
 here="$(cd "$(dirname "$0")" && pwd)"
-if ! command -v node > /dev/null; then echo "SKIP: node is needed (scripts/setup.sh)"; exit 77; fi
-for package in @mcap/core @mcap/nodejs @mcap/support @foxglove/omgidl-parser @foxglove/omgidl-serialization; do
-  if [ ! -f "$here/node_modules/$package/package.json" ]; then
-    echo "SKIP: $package is not installed in tests/live/mcap (scripts/setup.sh runs npm ci there)"
-    exit 77
-  fi
-done
 source "$SRC/tests/integration/distributed/lib.sh"
+source "$here/../live_lib.sh"
+need_node_packages "$here" @mcap/core @mcap/nodejs @mcap/support @foxglove/omgidl-parser @foxglove/omgidl-serialization \
+  @foxglove/rosmsg @foxglove/rosmsg2-serialization
 claim_domain "$3"
 scenario="$SRC/tests/integration/distributed/nominal-6s.yaml"
 
