@@ -21,6 +21,8 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -350,10 +352,13 @@ TEST_F(RecordingTest, EveryCompressionOfTheBuildGivesTheSameMessages) {
     for (const auto& index : reader.chunk_indexes()) EXPECT_EQ(index.compression, c == mcap::Compression::none ? "" : mcap::compression_name(c));
     read.push_back(messages_of(reader));
   }
-  ASSERT_FALSE(read.empty());
+  if (read.size() < 2) GTEST_SKIP() << "this build has no compression to compare with none";
   for (std::size_t i = 1; i < read.size(); ++i) {
     ASSERT_EQ(read[i].size(), read[0].size());
-    for (std::size_t m = 1; m + 1 < read[0].size(); ++m) EXPECT_EQ(read[i][m].data, read[0][m].data) << i << " " << m;
+    for (std::size_t m = 0; m < read[0].size(); ++m) {
+      EXPECT_EQ(read[i][m].topic, read[0][m].topic) << i << " " << m;
+      EXPECT_EQ(read[i][m].data, read[0][m].data) << i << " " << m;
+    }
   }
 }
 
@@ -519,6 +524,11 @@ TEST_F(RecordingReplayTest, ADrainedRunWithAGapADuplicateAForeignWriterAndMissin
   EXPECT_EQ(live.at("samples"), 150);
   EXPECT_EQ(live.at("plant").at("final_status"), true);
   EXPECT_EQ(live.at("clocks").at("observer").at("same_clock_as_plant"), false);
+  // The hops across hosts are known only for the batches logged after the offsets came (3 and
+  // 4: 70 records), the others for every record with its command (144): the replay must apply
+  // each recorded set of clocks where the live run took it.
+  EXPECT_EQ(live.at("latency").at("plant_to_observer").at("samples"), 70);
+  EXPECT_EQ(live.at("latency").at("observer_compute").at("samples"), 144);
   EXPECT_EQ(live.at("realtime_settings").at("observer"), "fifo=79");
   expect_replay_equals_live();
 }
@@ -635,13 +645,28 @@ TEST_F(ReplayRefusalTest, ACompleteRecordingIsReplayed) {
 
 TEST_F(ReplayRefusalTest, ACutFileIsRefused) {
   const std::vector<std::byte> bytes = file_bytes(good_recording());
-  const std::filesystem::path cut = folder_ / "cut.mcap";
-  {
-    std::ofstream out(cut, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size() - 100));
+  for (const std::size_t kept : {bytes.size() - 1, bytes.size() - 100, bytes.size() / 2, std::size_t{8}}) {
+    SCOPED_TRACE(kept);
+    const std::filesystem::path cut = folder_ / ("cut-" + std::to_string(kept) + ".mcap");
+    {
+      std::ofstream out(cut, std::ios::binary);
+      out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(kept));
+    }
+    expect_refused(cut, "not a complete MCAP file");
+    EXPECT_FALSE(std::filesystem::exists(folder_ / "replay"));
   }
-  expect_refused(cut, "not a complete MCAP file");
-  EXPECT_FALSE(std::filesystem::exists(folder_ / "replay"));
+}
+
+TEST_F(ReplayRefusalTest, ARecordingItsRecorderNeverFinishedIsRefused) {
+  // A monitor that died before finish(): the file has its data but no summary.
+  const std::filesystem::path file = folder_ / "unfinished.mcap";
+  {
+    RunRecorder recorder(RecordingOptions{file, mcap::Compression::none, 4096}, recorded_run());
+    for (std::uint64_t b = 0; b < 4; ++b) recorder.record_batch(cdr_encode(batch(b, 50 * b, 50)), plant_, 1, true);
+    ASSERT_TRUE(recorder.ok()) << recorder.error();
+  }
+  ASSERT_GT(std::filesystem::file_size(file), 4 * 50 * 500u);  // the chunks reached the file
+  expect_refused(file, "not a complete MCAP file");
 }
 
 TEST_F(ReplayRefusalTest, AFileThatIsNotMcapIsRefused) {
@@ -671,6 +696,40 @@ TEST_F(ReplayRefusalTest, AMessageBeforeTheRunsDescriptionIsRefused) {
                                                    {"/exo/monitor/run", run_description().dump()},
                                                    {"/exo/monitor/run_end", R"({"run_end":"stopped"})"}});
   expect_refused(file, "comes before the run's description");
+}
+
+TEST_F(ReplayRefusalTest, OtherMalformedMonitorRecordsAreRefused) {
+  const std::string run = run_description().dump();
+  const std::string end = R"({"run_end":"all_samples","interrupted":false,"tail_counted_to":200,)"
+                          R"("plant_silence_ns":0,"spoofed_statuses":0,"samples_not_kept":0})";
+  ASSERT_EQ(replay(handmade("minimal.mcap", {{"/exo/monitor/run", run}, {"/exo/monitor/run_end", end}}),
+                   folder_ / "minimal-replay"),
+            exit_codes::finished)
+      << err_.str();  // the smallest accepted recording; each case below changes one thing of it
+  nlohmann::json not_a_guid = run_description();
+  not_a_guid["plant_log_writer"] = "01.02.03";
+  nlohmann::json no_mode = run_description();
+  no_mode.erase("mode");
+  const std::vector<std::tuple<std::string, std::vector<std::pair<std::string, std::string>>, std::string>> cases{
+      {"after-end", {{"/exo/monitor/run", run}, {"/exo/monitor/run_end", end}, {"/exo/monitor/clocks", "{}"}},
+       "comes after the run's end"},
+      {"two-runs", {{"/exo/monitor/run", run}, {"/exo/monitor/run", run}, {"/exo/monitor/run_end", end}},
+       "a second /exo/monitor/run message"},
+      {"not-json", {{"/exo/monitor/run", "scenario: nominal"}, {"/exo/monitor/run_end", end}}, "not JSON"},
+      {"not-a-guid", {{"/exo/monitor/run", not_a_guid.dump()}, {"/exo/monitor/run_end", end}},
+       "plant_log_writer is not a GUID"},
+      {"no-mode", {{"/exo/monitor/run", no_mode.dump()}, {"/exo/monitor/run_end", end}}, "lacks a field"},
+      {"unknown-end", {{"/exo/monitor/run", run}, {"/exo/monitor/run_end", R"({"run_end":"finished"})"}},
+       "unknown run_end 'finished'"},
+      {"end-without-fields", {{"/exo/monitor/run", run}, {"/exo/monitor/run_end", R"({"run_end":"stopped"})"}},
+       "lacks a field"},
+      {"batches-without-writer", {{"/exo/monitor/run", run}, {"exo/sample_log", "{}"}, {"/exo/monitor/run_end", end}},
+       "has no writer_guid"},
+  };
+  for (const auto& [name, messages, why] : cases) {
+    SCOPED_TRACE(name);
+    expect_refused(handmade(name + ".mcap", messages), why);
+  }
 }
 
 TEST_F(ReplayRefusalTest, AReplayIntoTheRecordingsOwnFolderIsRefusedAndWritesNothingThere) {
