@@ -40,6 +40,7 @@ void LiveView::on_record(const exo_msgs::SampleLog& log, const SampleRecord& rec
   put(m.tracking);
   put(m.estimates);
   put(m.disturbances);
+  put(m.errors);
   put(m.torques);
   put(m.surfaces);
   put(m.latency);

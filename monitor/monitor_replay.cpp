@@ -67,6 +67,7 @@ struct Replay {
   NodeCounters counters;
   std::optional<MonitorCore> core;
   std::filesystem::path folder;
+  bool created_folder = false;  ///< by this replay: removed again if the recording is refused
   int domain_id = 0;
   std::string realtime_settings;
   PeerSnapshot peers;
@@ -76,6 +77,14 @@ struct Replay {
   std::optional<LiveView> live;
   PeerSnapshot live_peers;
   std::optional<std::chrono::steady_clock::time_point> playback_start;
+
+  /// A refused recording leaves no half-written folder behind (one it did not create stays).
+  void discard() {
+    core.reset();
+    if (!created_folder) return;
+    std::error_code ignored;
+    std::filesystem::remove_all(folder, ignored);
+  }
 
   /// Waits until the batch starting at run time t_s is due at options.speed.
   void pace(double t_s) {
@@ -100,8 +109,11 @@ struct Replay {
     settings.mode = run.at("mode").get<std::string>();
     domain_id = run.at("domain_id").get<int>();
     realtime_settings = run.at("realtime_settings").get<std::string>();
-    folder = make_run_folder(options.output.empty() ? options.recording.parent_path() / "replay" : options.output,
-                             scenario->name, "replay");
+    const std::filesystem::path requested =
+        options.output.empty() ? options.recording.parent_path() / "replay" : options.output;
+    std::error_code exists_error;
+    created_folder = !std::filesystem::exists(requested, exists_error);
+    folder = make_run_folder(requested, scenario->name, "replay");
     std::error_code ec;
     if (std::filesystem::equivalent(folder, options.recording.parent_path(), ec)) {
       throw BadRecording(folder.string() + ": the recording's own run folder: replaying there would overwrite the "
@@ -216,19 +228,24 @@ int replay_recording(const ReplayOptions& options, std::ostream& out, std::ostre
                           end.at("plant_silence_ns").get<std::int64_t>());
     replay.peers.set_spoofed(end.at("spoofed_statuses").get<std::uint64_t>());
   } catch (const Interrupted&) {
-    err << "exo-monitor: replay stopped after " << replay.batches << " batches\n";
+    err << "exo-monitor: replay stopped after " << replay.batches << " batches: no run folder written\n";
+    replay.discard();
     return exit_codes::interrupted;
   } catch (const BadRecording& e) {
     err << "exo-monitor: error: " << e.what() << "\n";
+    replay.discard();
     return exit_codes::bad_input;
   } catch (const nlohmann::json::exception& e) {
     err << "exo-monitor: error: " << replay.file << ": a monitor record lacks a field or has the wrong type ("
         << e.what() << ")\n";
+    replay.discard();
     return exit_codes::bad_input;
   } catch (const std::runtime_error& e) {
     // A bad scenario (it names itself), an undecodable sample, an unwritable folder.
     err << "exo-monitor: error: " << e.what() << "\n";
-    return replay.core ? exit_codes::io_error : exit_codes::bad_input;
+    const int code = replay.core ? exit_codes::io_error : exit_codes::bad_input;
+    replay.discard();
+    return code;
   }
   const RunResults results = replay.core->finish(replay.peers, replay.domain_id, replay.realtime_settings);
   MonitorCore::print_report(results.summary, out);

@@ -23,6 +23,18 @@ SampleMessages sample_messages(const SampleRecord& r, const exo_msgs::SampleLog&
   m.disturbances = {r.k, r.t_s, r.plant.disturbance_Nm(0), r.plant.disturbance_Nm(1),
                     commanded ? e.d_hat(0) : unknown, commanded ? e.d_hat(1) : unknown};
 
+  // NaN without a command: the estimate is unknown there, as in the summary's error metrics.
+  m.errors = {r.k,
+              r.t_s,
+              m.tracking.e1_rad,
+              m.tracking.e3_rad,
+              m.estimates.x1_hat_rad - x(0),
+              m.estimates.x2_hat_rad_s - x(1),
+              m.estimates.x3_hat_rad - x(2),
+              m.estimates.x4_hat_rad_s - x(3),
+              m.disturbances.d1_hat_Nm - r.plant.disturbance_Nm(0),
+              m.disturbances.d2_hat_Nm - r.plant.disturbance_Nm(1)};
+
   m.torques.k = r.k;
   m.torques.t_s = r.t_s;
   m.torques.u1_Nm = commanded ? r.control.torque_Nm(0) : unknown;

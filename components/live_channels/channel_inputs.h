@@ -18,6 +18,7 @@ struct SampleMessages {
   msg::Tracking tracking;
   msg::Estimates estimates;
   msg::Disturbances disturbances;
+  msg::Errors errors;
   msg::Torques torques;
   msg::Surfaces surfaces;
   msg::Latency latency;

@@ -125,6 +125,31 @@ struct Disturbances {
   }
 };
 
+/// The monitor's derived errors of one record, as its summary's metrics take them: tracking
+/// e = x − x_ref, and the feedback observer's state and disturbance errors x̂ − x, d̂ − d.
+struct Errors {
+  static constexpr ChannelName channel{"errors", "Errors"};
+  std::uint64_t k = 0;
+  double t_s = 0.0;
+  double e1_rad = 0.0, e3_rad = 0.0;
+  double x1_error_rad = 0.0, x2_error_rad_s = 0.0, x3_error_rad = 0.0, x4_error_rad_s = 0.0;
+  double d1_error_Nm = 0.0, d2_error_Nm = 0.0;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(field("k", k));
+    a->Visit(field("t_s", t_s));
+    a->Visit(field("e1_rad", e1_rad));
+    a->Visit(field("e3_rad", e3_rad));
+    a->Visit(field("x1_error_rad", x1_error_rad));
+    a->Visit(field("x2_error_rad_s", x2_error_rad_s));
+    a->Visit(field("x3_error_rad", x3_error_rad));
+    a->Visit(field("x4_error_rad_s", x4_error_rad_s));
+    a->Visit(field("d1_error_Nm", d1_error_Nm));
+    a->Visit(field("d2_error_Nm", d2_error_Nm));
+  }
+};
+
 /// The commanded torque u_k and what the plant's safety chain applied over [t_k, t_{k+1}].
 struct Torques {
   static constexpr ChannelName channel{"torques", "Torques"};
@@ -263,11 +288,11 @@ struct Monitor {
 
 /// The channels, in the order they are registered: one message per logged record, then the
 /// periodic ones.
-using SampleChannels = std::tuple<msg::Tracking, msg::Estimates, msg::Disturbances, msg::Torques, msg::Surfaces,
-                                  msg::Latency>;
+using SampleChannels = std::tuple<msg::Tracking, msg::Estimates, msg::Disturbances, msg::Errors, msg::Torques,
+                                  msg::Surfaces, msg::Latency>;
 using PeriodicChannels = std::tuple<msg::LoopHistogram, msg::Status, msg::Monitor>;
-using AllChannels = std::tuple<msg::Tracking, msg::Estimates, msg::Disturbances, msg::Torques, msg::Surfaces,
-                               msg::Latency, msg::LoopHistogram, msg::Status, msg::Monitor>;
+using AllChannels = std::tuple<msg::Tracking, msg::Estimates, msg::Disturbances, msg::Errors, msg::Torques,
+                               msg::Surfaces, msg::Latency, msg::LoopHistogram, msg::Status, msg::Monitor>;
 
 /// The index of message type M in AllChannels.
 template <typename M, typename Tuple = AllChannels>

@@ -65,6 +65,7 @@ bool LivePublisher::publish_sample(const SampleRecord& record, const exo_msgs::S
   bool ok = publish(m.tracking, stamp);
   ok = publish(m.estimates, stamp) && ok;
   ok = publish(m.disturbances, stamp) && ok;
+  ok = publish(m.errors, stamp) && ok;
   ok = publish(m.torques, stamp) && ok;
   ok = publish(m.surfaces, stamp) && ok;
   ok = publish(m.latency, stamp) && ok;

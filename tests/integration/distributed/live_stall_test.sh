@@ -31,8 +31,8 @@ s.connect(("127.0.0.1", port))
 key = base64.b64encode(os.urandom(16)).decode()
 s.sendall((f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
            f"Sec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n").encode())
-# Every channel the monitor advertises (ids 0..17), subscribed blind: this client reads nothing.
-payload = json.dumps({"op": "subscribe", "subscriptions": [{"id": i, "channelId": i} for i in range(18)]}).encode()
+# Every channel the monitor advertises (ids 0..19), subscribed blind: this client reads nothing.
+payload = json.dumps({"op": "subscribe", "subscriptions": [{"id": i, "channelId": i} for i in range(20)]}).encode()
 mask = os.urandom(4)
 header = bytes([0x81, 0x80 | 126]) + struct.pack(">H", len(payload)) + mask
 s.sendall(header + bytes(b ^ mask[i % 4] for i, b in enumerate(payload)))

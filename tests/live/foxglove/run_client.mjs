@@ -60,8 +60,13 @@ const COLUMN = {
   x1_hat_rad: "cascade_x1_rad", x2_hat_rad_s: "cascade_x2_rad_s", x3_hat_rad: "cascade_x3_rad",
   x4_hat_rad_s: "cascade_x4_rad_s", d1_hat_Nm: "cascade_d1_Nm", d2_hat_Nm: "cascade_d2_Nm",
 };
-const DERIVED = { e1_rad: (r) => r.x1_rad - r.x1_ref_rad, e3_rad: (r) => r.x3_rad - r.x3_ref_rad };
-const PER_SAMPLE = ["tracking", "estimates", "disturbances", "torques", "surfaces", "latency"];
+const DERIVED = {
+  e1_rad: (r) => r.x1_rad - r.x1_ref_rad, e3_rad: (r) => r.x3_rad - r.x3_ref_rad,
+  x1_error_rad: (r) => r.cascade_x1_rad - r.x1_rad, x2_error_rad_s: (r) => r.cascade_x2_rad_s - r.x2_rad_s,
+  x3_error_rad: (r) => r.cascade_x3_rad - r.x3_rad, x4_error_rad_s: (r) => r.cascade_x4_rad_s - r.x4_rad_s,
+  d1_error_Nm: (r) => r.cascade_d1_Nm - r.d1_Nm, d2_error_Nm: (r) => r.cascade_d2_Nm - r.d2_Nm,
+};
+const PER_SAMPLE = ["tracking", "estimates", "disturbances", "errors", "torques", "surfaces", "latency"];
 
 async function check(folder, outPath) {
   const failures = [];

@@ -69,6 +69,9 @@ const LIVE_COLUMNS = {
   "/exo/disturbances": { d1_nm: "d1_Nm", d2_nm: "d2_Nm", d1_hat_nm: "cascade_d1_Nm", d2_hat_nm: "cascade_d2_Nm" },
   "/exo/torques": { u1_nm: "u1_Nm", u2_nm: "u2_Nm", applied_u1_nm: "applied_u1_Nm", applied_u2_nm: "applied_u2_Nm" },
   "/exo/surfaces": { s1_rad_s: "s1_rad_s", s2_rad_s: "s2_rad_s" },
+  "/exo/errors": { e1_rad: (r) => r.x1_rad - r.x1_ref_rad, x1_error_rad: (r) => r.cascade_x1_rad - r.x1_rad,
+    x4_error_rad_s: (r) => r.cascade_x4_rad_s - r.x4_rad_s, d1_error_nm: (r) => r.cascade_d1_Nm - r.d1_Nm,
+    d2_error_nm: (r) => r.cascade_d2_Nm - r.d2_Nm },
 };
 let liveMessages = 0;
 let read = 0;
@@ -141,10 +144,10 @@ for (const [id, count] of stats?.channelMessageCounts ?? []) {
   check((perChannel.get(id) ?? 0) === Number(count), `channel ${id}: statistics ${count}, read ${perChannel.get(id) ?? 0}`);
 }
 check(records === rows.size, `${records} records in run.mcap, ${rows.size} rows in series.csv`);
-check(liveMessages >= 4 * rows.size, `${liveMessages} messages of the live channels for ${rows.size} records`);
+check(liveMessages >= 5 * rows.size, `${liveMessages} messages of the live channels for ${rows.size} records`);
 const topics = new Set([...reader.channelsById.values()].map((c) => c.topic));
 for (const t of ["exo/process_status", "/exo/monitor/run", "/exo/monitor/clocks", "/exo/monitor/peer_view", "/exo/monitor/run_end",
-  "/exo/tracking", "/exo/estimates", "/exo/disturbances", "/exo/torques", "/exo/surfaces", "/exo/latency",
+  "/exo/tracking", "/exo/estimates", "/exo/disturbances", "/exo/errors", "/exo/torques", "/exo/surfaces", "/exo/latency",
   "/exo/loop_histogram", "/exo/monitor"]) {
   check(topics.has(t), `no ${t} channel`);
 }

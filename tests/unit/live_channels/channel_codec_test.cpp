@@ -40,6 +40,9 @@ const std::map<std::string, std::string>& contract() {
        "uint64 k\nfloat64 t_s\nfloat64 x1_rad\nfloat64 x2_rad_s\nfloat64 x3_rad\nfloat64 x4_rad_s\n"
        "float64 x1_hat_rad\nfloat64 x2_hat_rad_s\nfloat64 x3_hat_rad\nfloat64 x4_hat_rad_s\n"},
       {"disturbances", "uint64 k\nfloat64 t_s\nfloat64 d1_Nm\nfloat64 d2_Nm\nfloat64 d1_hat_Nm\nfloat64 d2_hat_Nm\n"},
+      {"errors",
+       "uint64 k\nfloat64 t_s\nfloat64 e1_rad\nfloat64 e3_rad\nfloat64 x1_error_rad\nfloat64 x2_error_rad_s\n"
+       "float64 x3_error_rad\nfloat64 x4_error_rad_s\nfloat64 d1_error_Nm\nfloat64 d2_error_Nm\n"},
       {"torques",
        "uint64 k\nfloat64 t_s\nfloat64 u1_Nm\nfloat64 u2_Nm\nfloat64 applied_u1_Nm\nfloat64 applied_u2_Nm\n"
        "uint8 torque_saturated\nuint8 safe_stage\n"},

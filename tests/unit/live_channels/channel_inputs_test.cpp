@@ -100,6 +100,16 @@ void expect_messages_match_row(const SampleMessages& m, const std::map<std::stri
   EXPECT_TRUE(same_bits(m.disturbances.d2_Nm, col("d2_Nm")));
   EXPECT_TRUE(same_value(m.disturbances.d1_hat_Nm, col(prefix + "d1_Nm")));
   EXPECT_TRUE(same_value(m.disturbances.d2_hat_Nm, col(prefix + "d2_Nm")));
+  // The derived errors as the summary's metrics take them: x − x_ref, x̂ − x, d̂ − d.
+  EXPECT_TRUE(same_value(m.errors.e1_rad, col("x1_rad") - col("x1_ref_rad")));
+  EXPECT_TRUE(same_value(m.errors.e3_rad, col("x3_rad") - col("x3_ref_rad")));
+  EXPECT_TRUE(same_value(m.errors.x1_error_rad, col(prefix + "x1_rad") - col("x1_rad")));
+  EXPECT_TRUE(same_value(m.errors.x2_error_rad_s, col(prefix + "x2_rad_s") - col("x2_rad_s")));
+  EXPECT_TRUE(same_value(m.errors.x3_error_rad, col(prefix + "x3_rad") - col("x3_rad")));
+  EXPECT_TRUE(same_value(m.errors.x4_error_rad_s, col(prefix + "x4_rad_s") - col("x4_rad_s")));
+  EXPECT_TRUE(same_value(m.errors.d1_error_Nm, col(prefix + "d1_Nm") - col("d1_Nm")));
+  EXPECT_TRUE(same_value(m.errors.d2_error_Nm, col(prefix + "d2_Nm") - col("d2_Nm")));
+  EXPECT_EQ(m.errors.k, m.tracking.k);
   EXPECT_TRUE(same_value(m.torques.u1_Nm, col("u1_Nm")));
   EXPECT_TRUE(same_value(m.torques.u2_Nm, col("u2_Nm")));
   EXPECT_TRUE(same_bits(m.torques.applied_u1_Nm, col("applied_u1_Nm")));

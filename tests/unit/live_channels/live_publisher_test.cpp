@@ -115,10 +115,10 @@ TEST(LivePublisher, CountsWhatTheServerRefuses) {
     options.intake_capacity_samples = 8;  // not started: nothing drains the ring
     LiveServer server(options);
     LivePublisher publisher(server, 0.001);
-    EXPECT_FALSE(publisher.publish_sample(rs[0], log));  // 12 messages, 8 fit
-    EXPECT_EQ(publisher.counters().publish_refused, 4u);
-    EXPECT_FALSE(publisher.publish_status(exo_msgs::ProcessStatus{}, 0.0));
+    EXPECT_FALSE(publisher.publish_sample(rs[0], log));  // 14 messages (7 channels, 2 encodings), 8 fit
     EXPECT_EQ(publisher.counters().publish_refused, 6u);
+    EXPECT_FALSE(publisher.publish_status(exo_msgs::ProcessStatus{}, 0.0));
+    EXPECT_EQ(publisher.counters().publish_refused, 8u);
     EXPECT_EQ(publisher.counters().encode_failures, 0u);
   }
   {
