@@ -8,7 +8,7 @@ target_include_directories(exo_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(exo_monitor_core PUBLIC exo::process_support exo::run_output exo::closed_loop exo::metrics
   exo::mcap exo::live_channels exo::live_server nlohmann_json::nlohmann_json PRIVATE exo::idl_text exo::scenario exo::realtime fmt::fmt exo::warnings)
 
-add_executable(exo-monitor exo_monitor_main.cpp monitor_estop.cpp live_options.cpp)
+add_executable(exo-monitor exo_monitor_main.cpp monitor_estop.cpp live_options.cpp monitor_options.cpp)
 target_link_libraries(exo-monitor PRIVATE exo::monitor_core exo::dds_node exo::estop_request exo::run_output
   CLI11::CLI11 fmt::fmt exo::warnings)
 add_subdirectory(dashboard)  # the page exo-monitor --live serves

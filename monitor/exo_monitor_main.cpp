@@ -8,6 +8,9 @@
 // trusts only that participant's statuses; a plant whose statuses stay away
 // plant_status_silence_limit is lost at once if it is dead on this host, else waited for up to
 // --reconnect-timeout (a network outage); once lost: exit 4, the run folder written with what came.
+// It records run.mcap (run_recorder.h: the log and statuses as received), serves the run live with
+// --live (live_view.h) and, with --replay, recomputes a run folder from a recording instead
+// (monitor_replay.h).
 #include <atomic>
 #include <iostream>
 #include <optional>
@@ -24,12 +27,10 @@
 #include "monitor_core.h"
 #include "monitor_estop.h"
 #include "cdr_codec.h"
-#include "live_options.h"
-#include "monitor_replay.h"
-#include "monitor_run.h"
-#include "mcap/compression.h"
-#include "scenario/scenario_loader.h"
 #include "dds_transport/wire_capture.h"
+#include "monitor_options.h"
+#include "monitor_run.h"
+#include "scenario/scenario_loader.h"
 #include "process_support/exit_codes.h"
 #include "realtime/stop_signal.h"
 #include "run_output/run_output.h"
@@ -39,52 +40,8 @@ int main(int argc, char** argv) {
                "and shows a live status line about once a second."};
   exo::NodeOptions options;
   exo::add_node_options(app, options);
-  std::string output;
-  double drain_s = -1.0;
-  app.add_option("-o,--output", output, "run folder to write (default: runs/<scenario>-<mode>-<date-time>)");
-  app.add_option("--drain", drain_s, "seconds to wait for the last samples after the plant finished")
-      ->check(CLI::NonNegativeNumber);  // default: 2 s realtime, 10 s lockstep (nothing may be lost there)
-  exo::MonitorEStopOptions estop_options;
-  app.add_flag("--estop-keys", estop_options.keys,
-               "read e-stop commands from stdin: e (estop) engages the plant's latch, r (reset) resets it");
-  app.add_option("--estop-on-tracking-error-rad", estop_options.tracking_error_rad,
-                 "engage the plant's e-stop at a logged sample whose |x1 - x1_ref| or |x3 - x3_ref| exceeds this")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--estop-arm-after-s", estop_options.arm_after_s,
-                 "with --estop-on-tracking-error-rad: ignore the run before this time (its initial convergence)")
-      ->check(CLI::NonNegativeNumber);
-  std::string record = "both";
-  app.add_option("--record", record, "what the run folder keeps: both (series.csv and run.mcap), csv or mcap")
-      ->check(CLI::IsMember({"both", "csv", "mcap"}));
-  std::string compression = exo::mcap::compression_available(exo::mcap::Compression::zstd) ? "zstd" : "none";
-  app.add_option("--mcap-compression", compression, "run.mcap's chunk compression: none, zstd or lz4")
-      ->check(CLI::IsMember({"none", "zstd", "lz4"}))
-      ->capture_default_str();
-  exo::LiveOptions live_options;
-  exo::add_live_options(app, live_options);
-  std::string replay;
-  // A replay takes its scenario from the recording: the positional scenario is needed only without it.
-  app.get_option("scenario")->required(false);
-  app.add_option("--replay", replay,
-                 "recompute a run folder (series.csv, summary.json) offline from a recorded run.mcap; -o names the "
-                 "folder (default: replay/ beside the file)");
-  bool serve = false;
-  app.add_flag("--serve", serve,
-               "with --replay: play the recording to the live view (--live, default 127.0.0.1:8765) and keep serving "
-               "it after the end until Ctrl-C");
-  std::string speed = "1";
-  app.add_option("--speed", speed, "with --replay --serve: the playback's pace, a factor of the run's (1: its own) or max")
-      ->check([](const std::string& text) {
-        if (text == "max") return std::string();
-        try {
-          std::size_t used = 0;
-          const double v = std::stod(text, &used);
-          if (used == text.size() && v > 0.0 && v <= 1000.0) return std::string();
-        } catch (const std::exception&) {
-        }
-        return "'" + text + "' is not a factor in (0, 1000] or max";
-      })
-      ->capture_default_str();
+  exo::MonitorOptions monitor;
+  exo::add_monitor_options(app, monitor);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -92,39 +49,12 @@ int main(int argc, char** argv) {
     return rc == 0 ? exo::exit_codes::finished : exo::exit_codes::bad_input;
   }
 
-  if (replay.empty() && options.scenario_path.empty()) {
-    std::cerr << "exo-monitor: error: scenario is required (or --replay run.mcap)\n";
+  if (const auto refused =
+          exo::refused_monitor_options(monitor, !options.scenario_path.empty(), !app.get_option("--speed")->empty())) {
+    std::cerr << "exo-monitor: error: " << *refused << "\n";
     return exo::exit_codes::bad_input;
   }
-  if (replay.empty() && (serve || !app.get_option("--speed")->empty())) {
-    std::cerr << "exo-monitor: error: --serve and --speed go with --replay\n";
-    return exo::exit_codes::bad_input;
-  }
-  if (!replay.empty() && !serve && !live_options.endpoint.empty()) {
-    std::cerr << "exo-monitor: error: --live with --replay serves the replay only with --serve\n";
-    return exo::exit_codes::bad_input;
-  }
-  if (!replay.empty()) {
-    exo::rt::install_stop_signal_handlers();
-    std::unique_ptr<exo::live::LiveServer> server;
-    if (serve) {
-      if (live_options.endpoint.empty()) live_options.endpoint = "127.0.0.1:8765";
-      try {
-        server = exo::start_live_server(live_options, std::cout, std::cerr);
-      } catch (const std::exception& e) {
-        std::cerr << "exo-monitor: error: " << e.what() << "\n";
-        return exo::exit_codes::io_error;
-      }
-    }
-    return exo::replay_recording({replay, output, server.get(), speed == "max" ? 0.0 : std::stod(speed)}, std::cout,
-                                 std::cerr);
-  }
-  const auto mcap_compression = *exo::mcap::compression_from_name(compression == "none" ? "" : compression);
-  if (!exo::mcap::compression_available(mcap_compression)) {
-    std::cerr << "exo-monitor: error: --mcap-compression " << compression << ": this build has no " << compression
-              << " (install its -dev package and rebuild)\n";
-    return exo::exit_codes::bad_input;
-  }
+  if (!monitor.replay.empty()) return exo::replay_from_options(monitor, std::cout, std::cerr);
 
   try {
     const exo::Scenario scenario = exo::load_node_scenario(options);
@@ -135,18 +65,24 @@ int main(int argc, char** argv) {
     settings.reconnect_timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
         std::chrono::duration<double>(options.reconnect_timeout_s));
     settings.drain = std::chrono::duration_cast<std::chrono::nanoseconds>(
-        std::chrono::duration<double>(drain_s >= 0.0 ? drain_s : lockstep ? 10.0 : 2.0));
+        std::chrono::duration<double>(monitor.drain_s >= 0.0 ? monitor.drain_s : lockstep ? 10.0 : 2.0));
     const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
     // Up before the peers: a dashboard opened now shows the run from its first sample.
-    const std::unique_ptr<exo::live::LiveServer> live_server = exo::start_live_server(live_options, std::cout, std::cerr);
+    std::unique_ptr<exo::live::LiveServer> live_server;
+    try {
+      live_server = exo::start_live_server(monitor.live, std::cout, std::cerr);
+    } catch (const std::runtime_error& e) {  // the port is taken, the address is not this host's
+      std::cerr << "exo-monitor: error: --live: " << e.what() << "\n";
+      return exo::exit_codes::io_error;
+    }
     const exo::rt::RealtimeReport rt_report = exo::rt::apply_realtime_options(exo::realtime_options(options), std::cerr);
     // Another device's monitor may start the same scenario in the same second: its default folder
     // is named after its device too.
     const std::filesystem::path folder = exo::make_run_folder(
-        output, scenario.name,
+        monitor.output, scenario.name,
         scenario.distributed.device == exo::dds::default_device ? settings.mode
                                                                 : scenario.distributed.device + "-" + settings.mode);
-    settings.write_series_csv = record != "mcap";
+    settings.write_series_csv = monitor.writes_csv();
     exo::NodeCounters counters;
     exo::MonitorCore core(scenario, settings, folder, counters);
 
@@ -163,7 +99,7 @@ int main(int argc, char** argv) {
       std::cerr << "exo-monitor: error: " << *refused << "\n";
       return exo::exit_codes::peers_missing;
     }
-    const bool recording = record != "csv";
+    const bool recording = monitor.records_mcap();
     exo::Mailbox<exo::SourcedBatch> batch_box;
     std::atomic<bool> logging_stopped{false};  // monitor_run.h MonitorRun::logging_stopped
     if (recording) {
@@ -188,7 +124,7 @@ int main(int argc, char** argv) {
           batch_box.push(sourced);
         });
     std::optional<exo::MonitorEStop> estop;
-    if (estop_options.any()) estop.emplace(participant, estop_options, scenario.reference, std::cout);
+    if (monitor.estop.any()) estop.emplace(participant, monitor.estop, scenario.reference, std::cout);
 
     const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
     if (!logs.wait_for_matched(1, std::chrono::duration_cast<std::chrono::nanoseconds>(timeout))) {
@@ -227,7 +163,7 @@ int main(int argc, char** argv) {
     }
     std::optional<exo::RunRecorder> recorder;
     if (recording) {
-      recorder.emplace(exo::RecordingOptions{folder / "run.mcap", mcap_compression},
+      recorder.emplace(exo::RecordingOptions{folder / "run.mcap", monitor.mcap_compression()},
                        exo::RecordedRun{exo::scenario_to_yaml(scenario), scenario.source_path, settings.mode, participant.domain_id(),
                                         participant.device(), plant, presence.reported_settings()});
     }
