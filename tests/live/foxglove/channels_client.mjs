@@ -6,7 +6,7 @@
 // exo_live/msg/<Name>; /exo/<name>/json: json, jsonschema, exo_live/<Name>), subscribes to all of
 // them, decodes every CDR message with its advertised ros2msg schema (@foxglove/rosmsg +
 // @foxglove/rosmsg2-serialization, as Foxglove Studio does) and every JSON one with JSON.parse,
-// and checks each value against the fixture's pattern (live_channels_fixture.cpp), recomputed
+// (the errors channel included) and checks each value against the fixture's pattern (live_channels_fixture.cpp), recomputed
 // here with the same double arithmetic, so equal means equal bits. Exit 0 when every check holds.
 import { spawn } from "node:child_process";
 import { createInterface } from "node:readline";
@@ -25,6 +25,7 @@ const CHANNELS = {
   tracking: "Tracking",
   estimates: "Estimates",
   disturbances: "Disturbances",
+  errors: "Errors",
   torques: "Torques",
   surfaces: "Surfaces",
   latency: "Latency",
@@ -32,7 +33,7 @@ const CHANNELS = {
   status: "Status",
   monitor: "Monitor",
 };
-const PER_RECORD = new Set(["tracking", "estimates", "disturbances", "torques", "surfaces", "latency"]);
+const PER_RECORD = new Set(["tracking", "estimates", "disturbances", "errors", "torques", "surfaces", "latency"]);
 
 let failures = 0;
 function check(condition, what) {
@@ -71,6 +72,13 @@ function expectedRecord(k) {
       x1_hat_rad: known(x[0] + 0.001), x2_hat_rad_s: known(x[1] + 0.001), x3_hat_rad: known(x[2] + 0.001), x4_hat_rad_s: known(x[3] + 0.001),
     },
     disturbances: { k, t_s: t, d1_Nm: t * 2.0, d2_Nm: -t, d1_hat_Nm: known(t * 2.0 + 0.01), d2_hat_Nm: known(-t - 0.01) },
+    // x̂ − x and d̂ − d in the same double arithmetic as the C++ (x̂ = x + 0.001, d̂ = d ± 0.01).
+    errors: {
+      k, t_s: t, e1_rad: x[0] - ref[0], e3_rad: x[2] - ref[1],
+      x1_error_rad: known((x[0] + 0.001) - x[0]), x2_error_rad_s: known((x[1] + 0.001) - x[1]),
+      x3_error_rad: known((x[2] + 0.001) - x[2]), x4_error_rad_s: known((x[3] + 0.001) - x[3]),
+      d1_error_Nm: known((t * 2.0 + 0.01) - t * 2.0), d2_error_Nm: known((-t - 0.01) - -t),
+    },
     torques: {
       k, t_s: t, u1_Nm: known(u[0]), u2_Nm: known(u[1]),
       applied_u1_Nm: commanded ? u[0] * 0.5 : 0, applied_u2_Nm: commanded ? u[1] * 0.5 : 0,
