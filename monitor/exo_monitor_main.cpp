@@ -11,25 +11,21 @@
 // It records run.mcap (run_recorder.h: the log and statuses as received), serves the run live with
 // --live (live_view.h) and, with --replay, recomputes a run folder from a recording instead
 // (monitor_replay.h).
-#include <atomic>
 #include <iostream>
 #include <optional>
-#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "batch_mailbox.h"
 #include "dds_node/node.h"
-#include "dds_node/reactive_node.h"
 #include "dds_transport/exo_types.h"
 #include "dds_transport/participant.h"
 #include "monitor_core.h"
 #include "monitor_estop.h"
-#include "cdr_codec.h"
-#include "dds_transport/wire_capture.h"
 #include "monitor_options.h"
+#include "monitor_intake.h"
 #include "monitor_run.h"
+#include "run_outputs.h"
 #include "scenario/scenario_loader.h"
 #include "process_support/exit_codes.h"
 #include "realtime/stop_signal.h"
@@ -59,14 +55,8 @@ int main(int argc, char** argv) {
   try {
     const exo::Scenario scenario = exo::load_node_scenario(options);
     exo::rt::install_stop_signal_handlers();
-    const bool lockstep = scenario.distributed.mode == exo::RunMode::lockstep;
-    exo::MonitorSettings settings;
-    settings.mode = lockstep ? "lockstep" : "realtime";
-    settings.reconnect_timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
-        std::chrono::duration<double>(options.reconnect_timeout_s));
-    settings.drain = std::chrono::duration_cast<std::chrono::nanoseconds>(
-        std::chrono::duration<double>(monitor.drain_s >= 0.0 ? monitor.drain_s : lockstep ? 10.0 : 2.0));
-    const exo::NodeProfiles profiles = exo::profiles_for(scenario.distributed.mode);
+    const exo::MonitorSettings settings =
+        exo::monitor_settings(scenario, options.reconnect_timeout_s, monitor.drain_s, monitor.writes_csv());
     // Up before the peers: a dashboard opened now shows the run from its first sample.
     std::unique_ptr<exo::live::LiveServer> live_server;
     try {
@@ -76,113 +66,50 @@ int main(int argc, char** argv) {
       return exo::exit_codes::io_error;
     }
     const exo::rt::RealtimeReport rt_report = exo::rt::apply_realtime_options(exo::realtime_options(options), std::cerr);
-    // Another device's monitor may start the same scenario in the same second: its default folder
-    // is named after its device too.
-    const std::filesystem::path folder = exo::make_run_folder(
-        monitor.output, scenario.name,
-        scenario.distributed.device == exo::dds::default_device ? settings.mode
-                                                                : scenario.distributed.device + "-" + settings.mode);
-    settings.write_series_csv = monitor.writes_csv();
+    const std::filesystem::path folder = exo::monitor_run_folder(monitor.output, scenario, settings);
     exo::NodeCounters counters;
     exo::MonitorCore core(scenario, settings, folder, counters);
 
-    // Before the participant: the status tap uses them until the presence is gone.
-    exo::Mailbox<exo::ReceivedStatus> status_box;
-    std::atomic<bool> running{false};  // statuses are recorded from RUNNING on, as the batches are
     exo::dds::DdsParticipant participant(exo::participant_options("monitor", options));
     exo::NodePresence presence(participant, "monitor", counters);
     presence.set_realtime_settings(exo::rt::describe(rt_report));
     // A reliable reader that joins a running lockstep log and leaves again was seen to stall that
     // run for good (Fast DDS 2.9, data-sharing): a second monitor of this device is refused from
-    // the statuses before it subscribes to the log (the check after the match below stays).
+    // the statuses before it subscribes to the log (the checks after the match stay).
     if (const auto refused = exo::another_of_this_role(presence, "monitor", "exo-monitor", std::chrono::milliseconds(500))) {
       std::cerr << "exo-monitor: error: " << *refused << "\n";
       return exo::exit_codes::peers_missing;
     }
-    const bool recording = monitor.records_mcap();
-    exo::Mailbox<exo::SourcedBatch> batch_box;
-    std::atomic<bool> logging_stopped{false};  // monitor_run.h MonitorRun::logging_stopped
-    if (recording) {
-      presence.set_status_tap([&](const exo_msgs::ProcessStatus& status, const exo::SampleSource& source) {
-        if (!running.load(std::memory_order_relaxed)) return;
-        const auto wire = exo::dds::captured_wire_bytes();
-        // A status is a plain type: over data-sharing Fast DDS copies it without a decode, so
-        // nothing was captured. Its CDR is then its own encoding, the same bytes (plain: the
-        // memory layout is the CDR layout).
-        status_box.push({wire.empty() ? exo::cdr_encode(status) : std::vector<std::byte>(wire.begin(), wire.end()),
-                         source, exo::dds::dispatched_source_timestamp_ns()});
-      });
-    }
-    exo::dds::Reader<exo_msgs::SampleLogBatch, exo::dds::WireCapturing<exo_msgs::SampleLogBatchPubSubType>> logs(
-        participant, profiles.log_reader, [&](const exo_msgs::SampleLogBatch& b, const exo::SampleSource& source) {
-          if (logging_stopped.load(std::memory_order_relaxed)) return;
-          exo::SourcedBatch sourced{b, source, {}, exo::dds::dispatched_source_timestamp_ns()};
-          if (recording) {
-            const auto wire = exo::dds::captured_wire_bytes();
-            sourced.wire.assign(wire.begin(), wire.end());
-          }
-          batch_box.push(sourced);
-        });
+    exo::MonitorIntake intake(participant, presence, exo::profiles_for(scenario.distributed.mode).log_reader,
+                              monitor.records_mcap());
     std::optional<exo::MonitorEStop> estop;
     if (monitor.estop.any()) estop.emplace(participant, monitor.estop, scenario.reference, std::cout);
 
-    const auto timeout = std::chrono::duration<double>(options.peer_timeout_s);
-    if (!logs.wait_for_matched(1, std::chrono::duration_cast<std::chrono::nanoseconds>(timeout))) {
-      if (exo::rt::stop_requested()) return exo::exit_codes::interrupted;
-      std::cerr << "exo-monitor: error: exo-plant did not match within " << options.peer_timeout_s << " s on "
-                << participant.where() << participant.unmatched_hint() << "\n";
-      presence.set_state(exo_msgs::PROCESS_FAILED);
+    const exo::MonitorIntake::PlantPin pin = intake.pin_plant(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(options.peer_timeout_s)));
+    if (pin.refused) {
+      if (pin.timed_out && exo::rt::stop_requested()) return exo::exit_codes::interrupted;
+      std::cerr << "exo-monitor: error: " << *pin.refused << "\n";
+      if (pin.report_failed) presence.set_state(exo_msgs::PROCESS_FAILED);
       return exo::exit_codes::peers_missing;
     }
-    // Exactly one plant, pinned: its log writer's batches and its participant's statuses only.
-    exo::SampleSource plant;
-    if (const auto refused = exo::detail::exactly_one(
-            logs.matched_writers(), "writers",
-            exo::dds::TopicTraits<exo_msgs::SampleLogBatch>::topic_name, plant, participant.device())) {
-      std::cerr << "exo-monitor: error: " << *refused << "\n";
-      presence.set_state(exo_msgs::PROCESS_FAILED);
-      return exo::exit_codes::peers_missing;
-    }
-    core.accept_from(plant);
+    core.accept_from(pin.plant);
     core.set_own_participant(presence.own_participant());
-    presence.trust("plant", plant);
-    // A second monitor would hold a lockstep run (the plant's log is lossless to every reader):
-    // refused like a second control process, before it reports RUNNING. A plant logs only once
-    // its monitor is RUNNING, so a batch that came before that is another run's.
-    auto refused = exo::second_system_on_domain(presence, "monitor", "exo-monitor", "plant");
-    std::vector<exo::SourcedBatch> early;
-    batch_box.drain(early);
-    if (!refused && !early.empty()) {
-      refused = fmt::format("the matched plant's sample log already runs (seq {} came before this monitor was "
-                            "ready): it is another run's. Refusing to start",
-                            early.front().batch.samples().empty() ? 0 : early.front().batch.samples().front().truth().seq());
-    }
-    if (refused) {
-      std::cerr << "exo-monitor: error: " << *refused << "\n";
-      return exo::exit_codes::peers_missing;
-    }
-    std::optional<exo::RunRecorder> recorder;
-    if (recording) {
-      recorder.emplace(exo::RecordingOptions{folder / "run.mcap", monitor.mcap_compression()},
-                       exo::RecordedRun{exo::scenario_to_yaml(scenario), scenario.source_path, settings.mode, participant.domain_id(),
-                                        participant.device(), plant, presence.reported_settings()});
-    }
-    std::optional<exo::LiveView> live_view;
-    if (live_server || recorder) {
-      live_view.emplace(live_server.get(), recorder ? &*recorder : nullptr, scenario.sample_period_s(),
-                        scenario.sample_count());
-      core.set_record_listener(&*live_view);
-    }
-    running.store(true);
+    exo::RunOutputs outputs(core, scenario, live_server.get(),
+                            monitor.records_mcap()
+                                ? std::optional<exo::RecordingOptions>({folder / "run.mcap", monitor.mcap_compression()})
+                                : std::nullopt,
+                            {exo::scenario_to_yaml(scenario), scenario.source_path, settings.mode,
+                             participant.domain_id(), participant.device(), pin.plant, presence.reported_settings()});
+    intake.mark_running();
     presence.set_state(exo_msgs::PROCESS_RUNNING);
-    std::cout << fmt::format("exo-monitor: logging '{}' ({}) on {} -> {}; plant log writer {}\n",
-                             scenario.name, settings.mode, participant.where(), folder.string(),
-                             exo::to_string(plant))
+    std::cout << fmt::format("exo-monitor: logging '{}' ({}) on {} -> {}; plant log writer {}\n", scenario.name,
+                             settings.mode, participant.where(), folder.string(), exo::to_string(pin.plant))
               << std::flush;
 
-    return exo::run_monitor({core, presence, batch_box, logging_stopped, estop ? &*estop : nullptr, plant, folder,
-                             participant.domain_id(), presence.reported_settings(),
-                             recorder ? &*recorder : nullptr, &status_box, live_view ? &*live_view : nullptr},
+    return exo::run_monitor({core, presence, intake.batches(), intake.logging_stopped(), estop ? &*estop : nullptr,
+                             pin.plant, folder, participant.domain_id(), presence.reported_settings(),
+                             outputs.recorder(), &intake.statuses(), outputs.live()},
                             std::cout, std::cerr);
   } catch (const exo::dds::DdsSetupError& e) {
     std::cerr << "exo-monitor: error: " << e.what() << "\n";

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "dds_transport/topics.h"
 #include "process_support/wire.h"
 #include "scenario/scenario_loader.h"
 
@@ -93,6 +94,27 @@ std::optional<RunEnd> run_end_from_string(std::string_view text) noexcept {
     if (to_string(end) == text) return end;
   }
   return std::nullopt;
+}
+
+MonitorSettings monitor_settings(const Scenario& scenario, double reconnect_timeout_s, double drain_s,
+                                 bool write_series_csv) {
+  const bool lockstep = scenario.distributed.mode == RunMode::lockstep;
+  const auto ns = [](double s) {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
+  };
+  MonitorSettings settings;
+  settings.mode = lockstep ? "lockstep" : "realtime";
+  settings.reconnect_timeout = ns(reconnect_timeout_s);
+  settings.drain = ns(drain_s >= 0.0 ? drain_s : lockstep ? 10.0 : 2.0);
+  settings.write_series_csv = write_series_csv;
+  return settings;
+}
+
+std::filesystem::path monitor_run_folder(const std::filesystem::path& requested, const Scenario& scenario,
+                                         const MonitorSettings& settings) {
+  const bool default_device = scenario.distributed.device == dds::default_device;
+  return make_run_folder(requested, scenario.name,
+                         default_device ? settings.mode : scenario.distributed.device + "-" + settings.mode);
 }
 
 MonitorCore::MonitorCore(const Scenario& scenario, const MonitorSettings& settings, const std::filesystem::path& folder,

@@ -53,6 +53,16 @@ struct MonitorSettings {
   bool write_series_csv = true;
 };
 
+/// The settings of a monitor of `scenario`: its mode; the drain after the plant's end (drain_s, or
+/// below 0 the default: 2 s in real time, 10 s in lockstep, where nothing may be lost); the
+/// reconnect timeout; whether series.csv is written.
+MonitorSettings monitor_settings(const Scenario& scenario, double reconnect_timeout_s, double drain_s,
+                                 bool write_series_csv);
+/// The run folder: `requested`, else runs/<scenario>-[<device>-]<mode>-<date-time> (another
+/// device's monitor may start the same scenario in the same second). Created.
+std::filesystem::path monitor_run_folder(const std::filesystem::path& requested, const Scenario& scenario,
+                                         const MonitorSettings& settings);
+
 enum class MonitorStatus {
   ok,
   write_failed,  ///< series.csv refused a row (counted; write_error() says why): the monitor stops logging
