@@ -32,18 +32,13 @@ void LiveView::on_record(const exo_msgs::SampleLog& log, const SampleRecord& rec
   if (recorder_ == nullptr || !recorder_->ok()) return;
   const live::SampleMessages m = live::sample_messages(record, log);
   const auto stamp = static_cast<std::int64_t>(live::timestamp_ns(record.t_s));
-  const auto put = [&](const auto& message) {
-    using M = std::decay_t<decltype(message)>;
-    const std::size_t bytes = live::encode_cdr(message, std::span<std::byte>(buffer_));
-    if (bytes > 0) recorder_->record_derived(recorded_[live::channel_index_v<M>], stamp, {buffer_.data(), bytes});
-  };
-  put(m.tracking);
-  put(m.estimates);
-  put(m.disturbances);
-  put(m.errors);
-  put(m.torques);
-  put(m.surfaces);
-  put(m.latency);
+  this->record(m.tracking, stamp);
+  this->record(m.estimates, stamp);
+  this->record(m.disturbances, stamp);
+  this->record(m.errors, stamp);
+  this->record(m.torques, stamp);
+  this->record(m.surfaces, stamp);
+  this->record(m.latency, stamp);
 }
 
 void LiveView::publish_counts(const MonitorState& state) {
@@ -59,14 +54,8 @@ void LiveView::publish_counts(const MonitorState& state) {
     (void)publisher_->publish(histogram, stamp);
     (void)publisher_->publish(monitor, stamp);
   }
-  if (recorder_ != nullptr && recorder_->ok()) {
-    for (const std::size_t index : {live::channel_index_v<live::msg::LoopHistogram>, live::channel_index_v<live::msg::Monitor>}) {
-      const std::size_t bytes = index == live::channel_index_v<live::msg::Monitor>
-                                    ? live::encode_cdr(monitor, std::span<std::byte>(buffer_))
-                                    : live::encode_cdr(histogram, std::span<std::byte>(buffer_));
-      if (bytes > 0) recorder_->record_derived(recorded_[index], static_cast<std::int64_t>(stamp), {buffer_.data(), bytes});
-    }
-  }
+  record(histogram, static_cast<std::int64_t>(stamp));
+  record(monitor, static_cast<std::int64_t>(stamp));
 }
 
 void LiveView::publish_status(const exo_msgs::ProcessStatus& status) {

@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 
+#include "live_channels/channel_codec.h"
 #include "live_channels/channel_inputs.h"
 #include "live_channels/live_publisher.h"
 #include "live_server/live_server.h"
@@ -40,6 +41,13 @@ class LiveView final : public RecordListener {
 
  private:
   void publish_counts(const MonitorState& state);
+  /// The message's CDR form into run.mcap, on its live channel's recorded channel.
+  template <class M>
+  void record(const M& message, std::int64_t timestamp_ns) noexcept {
+    if (recorder_ == nullptr || !recorder_->ok()) return;
+    const std::size_t bytes = live::encode_cdr(message, std::span<std::byte>(buffer_));
+    if (bytes > 0) recorder_->record_derived(recorded_[live::channel_index_v<M>], timestamp_ns, {buffer_.data(), bytes});
+  }
   void publish_status(const exo_msgs::ProcessStatus& status);
 
   live::LiveServer* server_;

@@ -162,8 +162,13 @@ std::uint16_t RunRecorder::add_derived_channel(const std::string& topic, const s
   return writer_->add_channel(schema, topic, message_encoding);
 }
 
-void RunRecorder::record_derived(std::uint16_t channel, std::int64_t timestamp_ns, std::span<const std::byte> data) {
-  write(channel, timestamp_ns, data);
+void RunRecorder::record_derived(std::uint16_t channel, std::int64_t timestamp_ns,
+                                 std::span<const std::byte> data) noexcept {
+  try {
+    write(channel, timestamp_ns, data);
+  } catch (const std::exception& e) {  // an unknown channel, no memory for a new sequence entry
+    if (error_.empty()) error_ = path_.string() + ": " + e.what();
+  }
 }
 
 bool RunRecorder::finish(const PeerSnapshot& peers, const RecordedEnd& end) {

@@ -91,7 +91,8 @@ class RunRecorder {
   std::uint16_t add_derived_channel(const std::string& topic, const std::string& message_encoding,
                                     const std::string& schema_name, const std::string& schema_encoding,
                                     const std::string& schema_text);
-  void record_derived(std::uint16_t channel, std::int64_t timestamp_ns, std::span<const std::byte> data);
+  /// Never throws: a failure is the recorder's error() (the live view calls it from noexcept code).
+  void record_derived(std::uint16_t channel, std::int64_t timestamp_ns, std::span<const std::byte> data) noexcept;
   /// Writes the peer view and the end, closes the file. False if anything failed (error()).
   bool finish(const PeerSnapshot& peers, const RecordedEnd& end);
 

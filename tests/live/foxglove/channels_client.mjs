@@ -8,8 +8,7 @@
 // @foxglove/rosmsg2-serialization, as Foxglove Studio does) and every JSON one with JSON.parse,
 // (the errors channel included) and checks each value against the fixture's pattern (live_channels_fixture.cpp), recomputed
 // here with the same double arithmetic, so equal means equal bits. Exit 0 when every check holds.
-import { spawn } from "node:child_process";
-import { createInterface } from "node:readline";
+import { startFixture } from "./fixture.mjs";
 
 import rosmsg from "@foxglove/rosmsg";
 import rosmsg2 from "@foxglove/rosmsg2-serialization";
@@ -43,19 +42,6 @@ function check(condition, what) {
   }
 }
 
-function startFixture(binary) {
-  const child = spawn(binary, ["60"], { stdio: ["pipe", "pipe", "inherit"] });
-  const port = new Promise((resolve, reject) => {
-    const lines = createInterface({ input: child.stdout });
-    lines.on("line", (line) => {
-      const match = /^port (\d+)$/.exec(line);
-      if (match) resolve(Number(match[1]));
-    });
-    child.on("exit", (code) => reject(new Error(`fixture exited early with code ${code}`)));
-    child.on("error", reject);
-  });
-  return { child, port };
-}
 
 // The fixture's record k, field by field (null: unknown, a NaN on the CDR side).
 function expectedRecord(k) {

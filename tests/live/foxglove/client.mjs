@@ -9,8 +9,7 @@
 // and that each channel arrived decimated to about 60 Hz. The first session also sees
 // /exo/withdrawn advertised and then unadvertised (the fixture removes it 300 ms after the first
 // client connected); the second is not offered it. Exit 0 when every check holds.
-import { spawn } from "node:child_process";
-import { createInterface } from "node:readline";
+import { startFixture } from "./fixture.mjs";
 
 // The three @foxglove packages are CommonJS: import their module objects whole.
 import rosmsg from "@foxglove/rosmsg";
@@ -37,19 +36,6 @@ function check(condition, what) {
   }
 }
 
-function startFixture(binary) {
-  const child = spawn(binary, ["60"], { stdio: ["pipe", "pipe", "inherit"] });
-  const port = new Promise((resolve, reject) => {
-    const lines = createInterface({ input: child.stdout });
-    lines.on("line", (line) => {
-      const match = /^port (\d+)$/.exec(line);
-      if (match) resolve(Number(match[1]));
-    });
-    child.on("exit", (code) => reject(new Error(`fixture exited early with code ${code}`)));
-    child.on("error", reject);
-  });
-  return { child, port };
-}
 
 function expectedSample(seq) {
   return { seq, hip_rad: seq * 0.001, knee_rad: seq * -0.002 };
