@@ -79,7 +79,7 @@ void LiveView::poll(Clock::time_point now, const PeerDirectory& peers, const Mon
 void LiveView::flush(const MonitorState& state) { publish_counts(state); }
 
 std::string LiveView::describe() const {
-  if (server_ == nullptr) return "off";
+  if (server_ == nullptr) return "no live server";
   const live::LiveServerCounters c = server_->counters();
   return fmt::format(
       "{} client(s) now, {} in all ({} refused), {} messages sent; dropped: {} by decimation, {} to "

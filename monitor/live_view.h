@@ -36,6 +36,8 @@ class LiveView final : public RecordListener {
   void poll(Clock::time_point now, const PeerDirectory& peers, const MonitorState& state);
   /// Publishes the histogram and the counts now (the run's end; the statuses keep their pace).
   void flush(const MonitorState& state);
+  /// Whether there is a live server (else only run.mcap's derived channels).
+  [[nodiscard]] bool serving() const noexcept { return server_ != nullptr; }
   /// "N clients (M ever), K messages sent, ... dropped": the closing line's figures.
   [[nodiscard]] std::string describe() const;
 

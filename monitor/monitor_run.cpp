@@ -156,7 +156,7 @@ int run_monitor(const MonitorRun& run, std::ostream& out, std::ostream& err) {
   const RunResults results = core.finish(peers, run.domain_id, run.realtime_settings);
   if (run.live != nullptr) {
     run.live->flush(core.state());
-    out << "exo-monitor: live view: " << run.live->describe() << "\n";
+    if (run.live->serving()) out << "exo-monitor: live view: " << run.live->describe() << "\n";
   }
   const bool io_failed = logging_stopped || recording_failed || !results.errors.empty() ||
                          (run.hooks != nullptr && run.hooks->failed());

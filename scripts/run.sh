@@ -47,3 +47,5 @@ for name, w in s["metrics"]["windows"].items():
         line += f"; d̂ error RMS {c['cascade_d1_Nm']['rms']:.2f} / {c['cascade_d2_Nm']['rms']:.2f} N·m"
     print(line)
 PY
+echo "Replay it to the dashboard and Foxglove: $bin/exo-monitor --replay $run_folder/run.mcap --serve" \
+  "(then http://127.0.0.1:8765/); watch the next run live: scripts/run.sh --live 127.0.0.1:8765"
