@@ -78,12 +78,14 @@
         this.columns[i].push(typeof value === "number" ? value : null);
       });
     }
+    // Drops the points before tMin; whether it dropped any.
     trimBefore(tMin) {
       let drop = 0;
       while (drop < this.t.length && this.t[drop] < tMin) ++drop;
-      if (drop === 0) return;
+      if (drop === 0) return false;
       this.t.splice(0, drop);
       for (const column of this.columns) column.splice(0, drop);
+      return true;
     }
     clear() {
       this.t.length = 0;
@@ -309,11 +311,14 @@
         break;
     }
     advanceClock(message);
+    // Every plot follows the run clock, whichever channel moved it: a plot whose channel is a
+    // message behind still holds only the last WINDOW_S seconds.
     for (const plot of rollingPlots) {
-      if (plot.spec.channel !== name) continue;
-      plot.buffer.push(message);
-      if (runClockS !== null) plot.buffer.trimBefore(runClockS - WINDOW_S);
-      plot.dirty = true;
+      if (plot.spec.channel === name) {
+        plot.buffer.push(message);
+        plot.dirty = true;
+      }
+      if (runClockS !== null && plot.buffer.trimBefore(runClockS - WINDOW_S)) plot.dirty = true;
     }
   }
 
